@@ -35,7 +35,6 @@ import scipy.linalg
 import scipy.optimize
 
 G0 = 9.80665            # m/s^2, the value the nonlinear model uses
-C_SPA = 1.73            # spoiler/aileron gearing, eq 16
 KLBF = 4448.2216152605  # N per 1000 lbf (the paper's unit of delta_T)
 
 U0_DEFAULT = 61.73                  # m/s (120 kt)
@@ -81,7 +80,7 @@ def _check_gamma(gamma0: float) -> None:
 
 
 def _u_design(data: Mapping[str, float]) -> float:
-    return float(data.get("design_airspeed_mps", U0_DEFAULT))
+    return float(data["design_airspeed_mps"])
 
 
 def _thrust_arm(data: Mapping[str, float]) -> float:
@@ -433,8 +432,9 @@ def lateral_model(data: Mapping[str, float], U0: float = U0_DEFAULT, gamma0: flo
     A[YP, PSI] = math.cos(a0 - th0)
     A[YP, BETA] = 1.0
     # controls: spoiler slaved to the aileron (eq 16), rudder rate command (eq 17)
-    B[BETA, 0] = (st["CY_da"] + C_SPA * st["CY_dsp"]) / f5
-    B[P, 0], B[R, 0] = cl_cn(st["Cl_da"] + C_SPA * st["Cl_dsp"], st["Cn_da"] + C_SPA * st["Cn_dsp"])
+    k_sp = data["spoiler_aileron_gearing"]
+    B[BETA, 0] = (st["CY_da"] + k_sp * st["CY_dsp"]) / f5
+    B[P, 0], B[R, 0] = cl_cn(st["Cl_da"] + k_sp * st["Cl_dsp"], st["Cn_da"] + k_sp * st["Cn_dsp"])
     B[DR, 1] = 1.0
     # winds: the aerodynamic part of the beta, p, r columns (not the kinematic -1 in beta-dot)
     D[BETA, 0], D[BETA, 1], D[BETA, 2] = A[BETA, BETA], A[BETA, P], st["CY_r"] * sh / f5

@@ -175,7 +175,7 @@ def _copy_with(tmp_path, old, new):
 
 def test_loader_rejects_a_missing_key(tmp_path):
     path = _copy_with(tmp_path, "[CL_q]", "[CL_q_renamed]")
-    with pytest.raises(ValueError, match=r"b737\.toml.*'CL_q'.*missing"):
+    with pytest.raises(ValueError, match=r"b737\.toml.*'CL_q_renamed' is unknown.*'CL_q' \(missing\)"):
         load(path)
 
 

@@ -34,7 +34,8 @@ SYNTH = dict(
     CY_beta=-0.85, CY_p=-0.1, CY_r=0.35, CY_da=0.01, CY_dsp=0.02, CY_dr=0.18,
     Cl_beta=-0.17, Cl_p=-0.45, Cl_r=0.25, Cl_da=0.06, Cl_dsp=0.04, Cl_dr=0.015,
     Cn_beta=0.16, Cn_p=-0.05, Cn_r=-0.24, Cn_da=-0.002, Cn_dsp=0.003, Cn_dr=-0.085,
-    engine_time_constant=2.0, engine_gain=0.298 * 4448.2216152605, de_ref=0.0, ds_ref=0.0)
+    engine_time_constant=2.0, engine_gain=0.298 * 4448.2216152605, de_ref=0.0, ds_ref=0.0,
+    design_airspeed_mps=U0, spoiler_aileron_gearing=1.73)
 
 
 def real_data():

@@ -64,6 +64,15 @@ PARAMETERS = (
 )
 
 
+def parameters(data: dict[str, float]) -> tuple:
+    """PARAMETERS for this data set: the mass limits are its mass_min and mass_max (the
+    B-737's are those PARAMETERS states); the others are relative and hold for any."""
+    lo, hi = data["mass_min"], data["mass_max"]
+    src = "the data set's mass_min and mass_max (see their sources in its data file)"
+    return tuple((n, u, d, (lo, hi), src) if n == "mass" else (n, u, d, lim, s)
+                 for n, u, d, lim, s in PARAMETERS)
+
+
 def nominal(data: dict[str, float]) -> dict[str, float]:
     """The parameter values that reproduce the data set."""
     values = {f"k_{name}": 1.0 for name in SCALED}
@@ -76,7 +85,7 @@ def apply(data: dict[str, float], values: dict[str, float]) -> dict[str, float]:
     """The data set for these parameter values (missing ones nominal). Raises ValueError
     naming the parameter and its value when it is outside its limits."""
     d = dict(data)
-    for name, unit, _, (lo, hi), _ in PARAMETERS:
+    for name, unit, _, (lo, hi), _ in parameters(data):
         if name in values and not lo <= values[name] <= hi:
             raise ValueError(f"{name} = {values[name]!r} {unit}: outside its limits [{lo:.6g}, {hi:.6g}]")
     v = dict(nominal(data), **values)

@@ -1,4 +1,5 @@
-"""The B-737 aircraft as an FMI 2.0 co-simulation FMU (20 Hz)."""
+"""The aircraft as an FMI 2.0 co-simulation FMU (20 Hz): the B-737, or the aircraft of the
+data file (*_landing.toml) the FMU was built with (resources/data/)."""
 
 from __future__ import annotations
 
@@ -6,8 +7,10 @@ import math
 import operator
 import os
 
+from steepland.aircraft_data import data_file_in
 from steepland.aircraft_data import load as load_aircraft_data
 from steepland.aircraft_data import load_tables as load_aircraft_tables
+from steepland.aircraft_data import read_meta
 from steepland.runtime.errors import ModelInputError
 from steepland.runtime.slave import Fmi2Slave
 
@@ -103,7 +106,9 @@ class AircraftFMU(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self._data, self._tables = self._load_data()
+        self._data, self._tables, meta = self._load_data()
+        self.description = (f"Nonlinear 6-DOF {meta['aircraft']} (landing flaps, gear down) with actuators, "
+                            f"engine and touchdown detection; runway frame at the GPIP, z down")
         for name, unit, desc, start, lo, hi in INPUTS:
             self.real(name, "input", unit, desc, start, min=lo, max=hi)
         self.real("x0_rwy", "parameter", "m", "initial CG x in the runway frame", -3000.0,
@@ -114,7 +119,8 @@ class AircraftFMU(Fmi2Slave):
                   min=1.0, max=10000.0)
         self.real("psi0", "parameter", "rad", "initial heading relative to the runway", 0.0,
                   min=-math.pi, max=math.pi)
-        self.real("airspeed0", "parameter", "m/s", "initial true airspeed (trimmed)", 61.73,
+        self.real("airspeed0", "parameter", "m/s", "initial true airspeed (trimmed)",
+                  self._data["design_airspeed_mps"],
                   min=40.0, max=120.0)
         self.real("gamma0", "parameter", "rad", "initial air-relative flight-path angle (trimmed)",
                   0.0, min=-0.3, max=0.3)
@@ -124,7 +130,7 @@ class AircraftFMU(Fmi2Slave):
                   "(0 off, 1 nominal: JSBSim's 737 tables and the image-vortex tail downwash)",
                   NOMINAL_SCALE, min=0.0, max=2.0)
         nominal = dispersion.nominal(self._data)
-        for name, unit, desc, (lo, hi), _ in dispersion.PARAMETERS:
+        for name, unit, desc, (lo, hi), _ in dispersion.parameters(self._data):
             self.real(name, "parameter", unit, desc, nominal[name], min=lo, max=hi)
         self.integer("substeps", "parameter", "RK4 sub-steps per communication step", 2, min=1, max=100)
         self.boolean("touchdown", "output", "a main gear has touched the runway (latched)")
@@ -132,9 +138,11 @@ class AircraftFMU(Fmi2Slave):
             self.real(name, "output", unit, desc)
         self.vehicle: Vehicle | None = None
 
-    def _load_data(self) -> tuple[dict[str, float], dict]:
-        path = os.path.join(self.resources, "data", DATA_FILE) if self.resources else None
-        return load_aircraft_data(path), load_aircraft_tables(path)
+    def _load_data(self) -> tuple[dict[str, float], dict, dict]:
+        """The data set shipped in resources/data (the one *_landing.toml there), checked
+        field by field; outside an FMU the B-737's."""
+        path = data_file_in(os.path.join(self.resources, "data")) if self.resources else None
+        return load_aircraft_data(path), load_aircraft_tables(path), read_meta(path)
 
     def initialize(self) -> None:
         air = Air(*self._air_inputs(self))

@@ -14,7 +14,7 @@ rates minus the rotational gusts.
 
 Sign conventions (see docs/aircraft.md): positive elevator and stabilizer give a
 nose-down moment; positive aileron rolls right (right wing down) and raises the
-right spoilers (delta_sp = 1.73 delta_A, eq 16); positive rudder yaws the nose
+right spoilers (delta_sp = k delta_A, eq 16, k = spoiler_aileron_gearing: 1.73); positive rudder yaws the nose
 left; throttle is a lever angle in rad, thrust in N.
 """
 
@@ -33,7 +33,6 @@ _cos, _sin, _sqrt, _atan2, _asin = math.cos, math.sin, math.sqrt, math.atan2, ma
 
 G0 = 9.80665  # m/s^2, standard gravity
 _NEG_G0 = -G0  # (a global is not folded: -G0 * x would negate at every call)
-C_SPA = 1.73  # spoiler/aileron gearing, paper eq 16
 
 # state vector layout: rigid body, engine thrust, then the actuator positions
 X, Y, Z, U, V, W, PHI, THETA, PSI, P, Q, R, THRUST, AIL, ELEV, RUD, STAB, THR = range(18)
@@ -101,7 +100,8 @@ class Airframe:
         self.Ixx, self.Iyy, self.Izz, self.Ixz = d["Ixx"], d["Iyy"], d["Izz"], d["Ixz"]
         self.S, self.b, self.cbar = d["S"], d["b"], d["cbar"]
         self.rho = rho
-        self.U0 = d.get("design_airspeed_mps", 61.73)
+        self.U0 = d["design_airspeed_mps"]          # the reference speed of the u-derivatives
+        self.k_spoiler = d["spoiler_aileron_gearing"]  # eq 16: spoiler per aileron
         det = self.Ixx * self.Izz - self.Ixz ** 2
         # inverse of [[Ixx, -Ixz], [-Ixz, Izz]] for the roll/yaw pair
         self.i_xx, self.i_xz, self.i_zz = self.Izz / det, self.Ixz / det, self.Ixx / det
@@ -170,7 +170,7 @@ class Aircraft:
         self._frame = (0.5 * af.rho, af.S, af.b, af.cbar, af.U0, af.dsp_max, af.m, af.ce, af.se,
                        zt * af.ce + xt * af.se,  # thrust moment arm about the CG (y axis)
                        af.Ixx, af.Iyy, af.Izz, af.Ixz, af.i_xx, af.i_xz, af.i_zz,
-                       af.thrust_idle, af.k_throttle, af.throttle_min, af.thrust_max, af.tau_engine)
+                       af.thrust_idle, af.k_throttle, af.throttle_min, af.thrust_max, af.tau_engine, af.k_spoiler)
         # ground effect (None when off: _eom then runs the free-air equations only)
         ge = af.ground_effect
         # (the tail's offset from AERORP in body axes: dz follows from the attitude)
@@ -247,7 +247,7 @@ class Aircraft:
          Cl_beta, Cl_p, Cl_r, Cl_da, Cl_dsp, Cl_dr,
          Cn_beta, Cn_p, Cn_r, Cn_da, Cn_dsp, Cn_dr, de_ref, ds_ref) = self._coef
         (half_rho, S, b, cbar, U0, dsp_max, m, ce, se, thrust_arm, Ixx, Iyy, Izz, Ixz,
-         i_xx, i_xz, i_zz, t_idle, k_throttle, throttle_min, t_max, tau_engine) = self._frame
+         i_xx, i_xz, i_zz, t_idle, k_throttle, throttle_min, t_max, tau_engine, k_spoiler) = self._frame
         _, _, z, u, v, w, phi, theta, psi, p, q, r, thrust, ail, elev, rud, stab, thr = s
         wx, wy, wz, ug, vg, wg, pg, qg, rg = air
 
@@ -277,7 +277,7 @@ class Aircraft:
         ph, qh, rh = pa * b / two_vt, qa * cbar / two_vt, ra * b / two_vt
         du = vt / U0 - 1.0
         de, ds = elev - de_ref, stab - ds_ref
-        dsp = C_SPA * ail  # slaved spoilers, eq 16, clipped as _clip does
+        dsp = k_spoiler * ail  # slaved spoilers, eq 16, clipped as _clip does
         dsp = -dsp_max if dsp < -dsp_max else dsp_max if dsp > dsp_max else dsp
         ca, sa = _cos(alpha), _sin(alpha)
 

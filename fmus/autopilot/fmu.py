@@ -18,7 +18,7 @@ _START = {
     "mls_range": 8900.0, "mls_azimuth": 0.13, "mls_elevation": 0.057, "phi_meas": 0.0,
     "theta_meas": 0.104, "psi_meas": 0.6, "p_meas": 0.0, "q_meas": 0.0, "r_meas": 0.0,
     "fx_accel_meas": 1.02, "fy_accel_meas": 0.0, "fz_accel_meas": -9.75, "baro_altitude": 500.0,
-    "baro_sink_rate": 0.0, "airspeed_meas": 61.73, "radar_altitude": 0.0,
+    "baro_sink_rate": 0.0, "radar_altitude": 0.0,
 }
 
 BOOLEAN_OUTPUTS = (
@@ -53,8 +53,10 @@ class AutopilotFMU(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        # the airspeed input starts at the design airspeed of the gains the FMU ships
+        start = dict(_START, airspeed_meas=self._gains()["design"]["U0"])
         for name, unit, desc in MEAS_INPUTS:
-            self.real(name, "input", unit, desc + " (NaN allowed: the filter coasts)", _START[name])
+            self.real(name, "input", unit, desc + " (NaN allowed: the filter coasts)", start[name])
         for name, desc, start in FLAG_INPUTS:
             self.boolean(name, "input", desc, start)
         for name, unit, desc, default, lo, hi in PARAMETERS:

@@ -3,11 +3,11 @@
 
 from __future__ import annotations
 
-import importlib.resources
 import math
-import tomllib
 from pathlib import Path
 
+from steepland.aircraft_data import DEFAULT_PATH, data_file_in
+from steepland.aircraft_data import load as load_aircraft_data
 from steepland.runtime.errors import ModelInputError, check_range
 from steepland.runtime.slave import Fmi2Slave
 
@@ -28,28 +28,14 @@ STATE_OUTPUTS = (
 )
 
 
-#: wing span of the B-737-100 (93 ft), used if the aircraft data file has no span
-WINGSPAN_FALLBACK = 28.35
-
-
-def aircraft_wingspan(resources=None) -> float:
-    """The span b of steepland/data/b737_landing.toml (shipped in resources/data/):
-    read from the FMU's resources at run time, from the steepland.data package when
-    the model description is written, so both give the same start value."""
-    try:
-        if resources:
-            text = (Path(resources) / "data" / "b737_landing.toml").read_text()
-        else:
-            text = (importlib.resources.files("steepland.data") / "b737_landing.toml").read_text()
-    except (OSError, ModuleNotFoundError):
-        return WINGSPAN_FALLBACK
-    entry = tomllib.loads(text).get("b")
-    if entry is None:
-        return WINGSPAN_FALLBACK
-    value, unit = (entry.get("value"), entry.get("unit", "m")) if isinstance(entry, dict) else (entry, "m")
-    if unit != "m":
-        raise ValueError(f"b737_landing.toml: b has unit {unit!r}, expected 'm'")
-    return float(value)
+def aircraft_design(resources=None) -> tuple[float, float, str]:
+    """(span b, design airspeed, file name) of the aircraft data set shipped in resources/data/ (the one
+    *_landing.toml there, checked field by field) at run time, of the B-737's
+    (steepland/data/b737_landing.toml) when there are no resources: the model description is
+    written from the data the FMU ships, so both give the same start values."""
+    path = data_file_in(Path(resources) / "data") if resources else None
+    data = load_aircraft_data(path)
+    return data["b"], data["design_airspeed_mps"], Path(path or DEFAULT_PATH).name
 
 
 class WindFMU(Fmi2Slave):
@@ -65,8 +51,9 @@ class WindFMU(Fmi2Slave):
         self._turb = None
         self._wind = None
         r = self.real
+        span, airspeed, data_file = aircraft_design(self.resources)
         # inputs
-        r("airspeed_true", "input", "m/s", "true airspeed of the aircraft", 61.73, min=0.0, max=300.0)
+        r("airspeed_true", "input", "m/s", "true airspeed of the aircraft", airspeed, min=0.0, max=300.0)
         r("height_cg", "input", "m", "height of the aircraft CG above the runway", 100.0,
           min=0.0, max=10000.0)
         # turbulence
@@ -81,7 +68,7 @@ class WindFMU(Fmi2Slave):
             r(f"L_{ax}", "parameter", "m", f"Dryden scale length of the {ax} gust (turbulence_level 6 only)",
               dryden.L_HIGH, min=1.0, max=100000.0)
         r("wingspan", "parameter", "m", "wing span b of the rotational-gust filters (default: b of "
-          "steepland/data/b737_landing.toml)", aircraft_wingspan(self.resources), min=1.0, max=100.0)
+          f"steepland/data/{data_file})", span, min=1.0, max=100.0)
         self.integer("seed", "parameter", "seed of the turbulence; one PCG64 stream per axis (u, v, w, p) "
                      "is spawned from it", 1, min=0, max=2147483647)
         # steady wind and shear

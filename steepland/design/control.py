@@ -128,7 +128,7 @@ def design_axis(name: str, ax: Axis, Q, R, Az, T: float, with_z: bool) -> AxisLa
         Phi_d[iz, iz] = Phi_z
         Phi_d[iz, izeta] = Psi_z            # eq 113
     gains = tracking_gains(cost.Phi, cost.Gamma, cost.Gamma_d, Phi_d, cost.Q, cost.R, cost.M,
-                           cost.N, cost.S)
+                           cost.N, cost.S, name=f"{name} control law")
     Hd = gains.Hd
     m = ax.B.shape[1]
     Hw = Hd[:, :nw]

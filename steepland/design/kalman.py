@@ -50,6 +50,7 @@ import scipy.linalg
 from steepland.linear_models import G0
 
 from .discretize import discretize, process_noise
+from .lqr import DesignError
 from .models import THRUST_UNIT, DesignPoint
 
 DEG = math.pi / 180.0
@@ -287,7 +288,12 @@ def steady_state_gain(fm: FilterModel, name: str, meas_used, frozen=(), q_factor
     C = fm.C[np.ix_(sel, keep)]
     Qd = Qfull[np.ix_(keep, keep)]
     R = np.diag(fm.sigma[sel] ** 2)
-    P = scipy.linalg.solve_discrete_are(Phi.T, C.T, Qd, R)
+    try:
+        P = scipy.linalg.solve_discrete_are(Phi.T, C.T, Qd, R)
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise DesignError(f"{fm.name} filter, gain set {name!r}: no stabilizing filter gain (the discrete Riccati "
+                          f"equation has no stabilizing solution: {exc}); a state may be unobservable "
+                          f"from {', '.join(meas_used)} with no process noise on it") from None
     P = 0.5 * (P + P.T)
     Fr = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
     N = len(fm.states)
@@ -296,6 +302,9 @@ def steady_state_gain(fm: FilterModel, name: str, meas_used, frozen=(), q_factor
     Pf = np.zeros((N, N))
     Pf[np.ix_(keep, keep)] = P
     eig = np.linalg.eigvals(Phi @ (np.eye(len(keep)) - Fr @ C))
+    if not float(np.max(np.abs(eig))) < 1.0:
+        raise DesignError(f"{fm.name} filter, gain set {name!r}: no stabilizing filter gain: the error dynamics keep "
+                          f"an eigenvalue of modulus {float(np.max(np.abs(eig))):.6g} >= 1")
     return GainSet(name, tuple(meas_used), tuple(frozen), F, Pf, eig, Qfull)
 
 

@@ -29,6 +29,11 @@ import numpy as np
 import scipy.linalg
 
 
+class DesignError(ValueError):
+    """The design cannot be made: no stabilizing control or filter gain (the message says
+    which axis and why)."""
+
+
 @dataclass
 class TrackingGains:
     He: np.ndarray
@@ -38,13 +43,25 @@ class TrackingGains:
     closed_loop: np.ndarray     # Phi - Gamma He
 
 
-def tracking_gains(Phi, Gamma, Gamma_d, Phi_d, Qh, Rh, Mh, Nh, Sh) -> TrackingGains:
+def tracking_gains(Phi, Gamma, Gamma_d, Phi_d, Qh, Rh, Mh, Nh, Sh, name: str = "law") -> TrackingGains:
+    """Raises DesignError naming `name` if there is no stabilizing gain (the Riccati
+    equation has no stabilizing solution, or its gain leaves an eigenvalue on or outside
+    the unit circle)."""
     Phi, Gamma, Gamma_d, Phi_d = (np.asarray(a, float) for a in (Phi, Gamma, Gamma_d, Phi_d))
-    P = scipy.linalg.solve_discrete_are(Phi, Gamma, Qh, Rh, s=Mh)
+    try:
+        P = scipy.linalg.solve_discrete_are(Phi, Gamma, Qh, Rh, s=Mh)
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise DesignError(f"{name}: no stabilizing LQR gain (the discrete Riccati equation has no "
+                          f"stabilizing solution: {exc}); an unstable mode may be uncontrollable with "
+                          f"these inputs, or a weight or control weight is zero where it must not be") from None
     P = 0.5 * (P + P.T)
     K = Rh + Gamma.T @ P @ Gamma
     He = np.linalg.solve(K, Gamma.T @ P @ Phi + Mh.T)
     Ac = Phi - Gamma @ He
+    worst = float(np.max(np.abs(np.linalg.eigvals(Ac))))
+    if not worst < 1.0:
+        raise DesignError(f"{name}: no stabilizing LQR gain: the closed loop keeps an eigenvalue of "
+                          f"modulus {worst:.6g} >= 1 (a mode the weights do not reach is unstable)")
     n, nd = Gamma_d.shape
     rhs = Nh - He.T @ Sh.T + Ac.T @ P @ Gamma_d
     # X - Ac' X Phi_d = rhs  <=>  (I - Phi_d' (x) Ac') vec X = vec rhs  (column-major vec)

@@ -196,12 +196,26 @@ def glideslope_model(lon: Axis, gamma0: float) -> Axis:
                 lon.wind_states, dict(lon.params))
 
 
+#: the design point of a design configuration's [design] table -> the aircraft data's [meta]
+#: entry it must equal (a configuration may repeat the design point, the default one does)
+CONFIG_DESIGN_POINT = {"airspeed": ("design_airspeed_mps", 1.0),
+                       "glideslope_deg": ("design_gamma_rad", math.pi / 180.0),
+                       "air_density": ("design_rho_kgm3", 1.0)}
+
+
 def design_point(cfg: dict, data: dict | None = None) -> DesignPoint:
-    d = cfg["design"]
+    """The linear models at the aircraft data's design point (its [meta] airspeed, flight
+    path and density). A value the configuration repeats must be the data's (the angle
+    within 1e-12 rad after the degree conversion): ValueError naming both otherwise."""
     data = dict(load_aircraft_data() if data is None else data)
-    U0 = float(d["airspeed"])
-    gamma0 = math.radians(float(d["glideslope_deg"]))
-    rho = float(d["air_density"])
+    U0 = float(data["design_airspeed_mps"])
+    gamma0 = float(data["design_gamma_rad"])
+    rho = float(data["design_rho_kgm3"])
+    for key, (meta_key, scale) in CONFIG_DESIGN_POINT.items():
+        if key in cfg["design"] and abs(float(cfg["design"][key]) * scale - data[meta_key]) > 1e-12:
+            raise ValueError(f"design configuration: key 'design.{key}': value {cfg['design'][key]!r} is "
+                             f"not the aircraft data's meta.{meta_key} = {data[meta_key]!r} (the design point "
+                             f"is the aircraft data's: remove the key or make it agree)")
     tr = approx_trim(data, U0, gamma0, rho)
     la = lateral_model(data, U0, gamma0, rho, trim=tr)
     lo = longitudinal_model(data, U0, gamma0, rho, trim=tr)

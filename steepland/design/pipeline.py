@@ -1,8 +1,15 @@
 """`steepland design`: configuration -> gains file of the autopilot FMU.
 
     from steepland.design import run_design, write_gains
-    design = run_design()                 # steepland/data/autopilot_design.toml
+    design = run_design()                 # steepland/data/autopilot_design.toml, the B-737
     write_gains(design)                   # fmus/autopilot/autopilot_gains.json
+    write_gains(run_design(aircraft="md11"), "build/md11/autopilot_gains.json")
+
+The design point (airspeed, flight path, density), the trim, the limits and every
+aircraft constant come from the aircraft data file (steepland.aircraft_data); the design
+configuration holds the weights and noise levels. Another aircraft is designed with the
+default configuration and, if steepland/data/<name>_design.toml exists, that file's
+entries in place of the default's (its design weights, documented there).
 
 The gains file holds everything the numpy-only runtime needs: the filters' discrete
 models and gain sets, the control law's gains and the continuous matrices its
@@ -23,13 +30,14 @@ from pathlib import Path
 
 import numpy as np
 
+from steepland import aircraft_data
 from steepland.linear_models import G0
 
 from . import guidance
 from .control import AxisLaw, design_laws
 from .kalman import (LAT_GAIN_SETS, LON_GAIN_SETS, FilterModel, GainSet, blend_bias_factors, filter_gains,
                      lateral_filter_model, longitudinal_filter_model)
-from .models import THRUST_UNIT, DesignPoint, design_point
+from .models import CONFIG_DESIGN_POINT, THRUST_UNIT, DesignPoint, design_point
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_CONFIG = HERE.parent / "data" / "autopilot_design.toml"
@@ -54,12 +62,48 @@ def load_config(path: str | Path | None = None) -> tuple[dict, str]:
     return tomllib.loads(text), text
 
 
-def run_design(config: str | Path | dict | None = None) -> Design:
+def _merge(base: dict, over: dict) -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(base[k], v) if isinstance(v, dict) and isinstance(base.get(k), dict) else v
+    return out
+
+
+def aircraft_config(aircraft, config: str | Path | None = None) -> tuple[dict, str]:
+    """The design configuration of an aircraft data set (a name or a data file): the default
+    one (or `config`) without its repeated B-737 design point, with the entries of
+    <name>_design.toml beside the data file, if there is one, in place of its own. The text
+    (for the gains file's hash) is the configuration's followed by the override's."""
+    path = aircraft_data.resolve(aircraft)
+    cfg, text = load_config(config)
+    if path.resolve() == aircraft_data.DEFAULT_PATH.resolve():
+        return cfg, text
+    cfg = dict(cfg, design={k: v for k, v in cfg["design"].items() if k not in CONFIG_DESIGN_POINT})
+    over = path.with_name(path.name[: -len(aircraft_data.SUFFIX)] + "_design.toml")
+    if over.is_file():
+        over_text = over.read_text()
+        try:
+            cfg = _merge(cfg, tomllib.loads(over_text))
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"{over}: not valid TOML: {exc}") from None
+        text += f"\n# ---- {over.name} ----\n" + over_text
+    return cfg, text
+
+
+def run_design(config: str | Path | dict | None = None, aircraft=None) -> Design:
+    """Design for the aircraft data set `aircraft` (a known name or a data file; None: the
+    B-737). Raises DesignError (a ValueError) naming the axis when no stabilizing control
+    or filter gain exists, ValueError naming the file and field for bad aircraft data."""
+    data = None
     if isinstance(config, dict):
         cfg, text = config, json.dumps(config, sort_keys=True)
+    elif aircraft is not None:
+        cfg, text = aircraft_config(aircraft, config)
     else:
         cfg, text = load_config(config)
-    dp = design_point(cfg)
+    if aircraft is not None:
+        data = aircraft_data.load(aircraft_data.resolve(aircraft))
+    dp = design_point(cfg, data)
     laws = design_laws(dp, cfg)
     fl = lateral_filter_model(dp, cfg)
     fo = longitudinal_filter_model(dp, cfg)

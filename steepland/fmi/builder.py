@@ -234,8 +234,12 @@ def _load_class(dotted: str):
     return getattr(importlib.import_module(module), cls)
 
 
-def build_fmu(slave_path: str, dest_dir: Path, cache_dir: Path | None = None) -> Path:
-    """Build one FMU from 'package.module:Class' into dest_dir; return the .fmu path."""
+def build_fmu(slave_path: str, dest_dir: Path, cache_dir: Path | None = None,
+              data: dict[str, bytes] | None = None) -> Path:
+    """Build one FMU from 'package.module:Class' into dest_dir; return the .fmu path.
+    `data` (file name -> bytes) replaces the class's resource_files in resources/data/
+    (another aircraft's data set or gains); the model description is written by an
+    instance that reads the files the FMU ships."""
     cls = _load_class(slave_path)
     package = cls.__module__.split(".")[0]
     vpkg = f"{package}_fmu"
@@ -256,9 +260,11 @@ def build_fmu(slave_path: str, dest_dir: Path, cache_dir: Path | None = None) ->
     files[f"resources/{entry}.py"] = ENTRY_TEMPLATE.format(
         ident=ident, vpkg=vpkg, module=module_rel, cls=cls.__name__).encode()
     files["resources/slavemodule.txt"] = entry.encode()
-    for src_package, fname in getattr(cls, "resource_files", ()):
-        ref = importlib.resources.files(src_package) / fname
-        files[f"resources/data/{fname}"] = ref.read_bytes()
+    if data is None:
+        data = {fname: (importlib.resources.files(src_package) / fname).read_bytes()
+                for src_package, fname in getattr(cls, "resource_files", ())}
+    for fname, content in data.items():
+        files[f"resources/data/{fname}"] = content
     readme = Path(importlib.util.find_spec(package).submodule_search_locations[0]) / "README.md"
     if readme.exists():
         files["documentation/README.md"] = readme.read_bytes()
@@ -271,7 +277,11 @@ def build_fmu(slave_path: str, dest_dir: Path, cache_dir: Path | None = None) ->
     for name in sorted(files):
         digest.update(name.encode() + b"\0" + files[name] + b"\0")
     guid = "{" + str(uuid.UUID(bytes=digest.digest()[:16], version=4)) + "}"
-    instance = cls(instance_name="modelDescription", resources=None)
+    with tempfile.TemporaryDirectory() as shipped:
+        (Path(shipped) / "data").mkdir()
+        for fname, content in data.items():
+            (Path(shipped) / "data" / fname).write_bytes(content)
+        instance = cls(instance_name="modelDescription", resources=shipped)
     from importlib.metadata import version
     xml = instance.to_xml(guid, f"steepland {steepland.__version__} (pythonfmu {version('pythonfmu')})")
     files["modelDescription.xml"] = parseString(tostring(xml, "UTF-8")).toprettyxml(
@@ -314,11 +324,14 @@ def available_fmus() -> dict[str, str]:
     return found
 
 
-def build_all(dest_dir: Path, only: list[str] | None = None) -> list[Path]:
+def build_all(dest_dir: Path, only: list[str] | None = None,
+              data: dict[str, dict[str, bytes]] | None = None) -> list[Path]:
+    """Build the FMUs (all, or those named in `only`); data: FMU name -> its resources/data
+    files where they are not the class's own (build_fmu)."""
     dest_dir = Path(dest_dir)
     built = []
     for name, path in available_fmus().items():
         if only and name not in only:
             continue
-        built.append(build_fmu(path, dest_dir))
+        built.append(build_fmu(path, dest_dir, data=(data or {}).get(name)))
     return built
