@@ -55,6 +55,21 @@ def _count(text: str) -> int:
 
 def _cmd_build(args) -> int:
     from .fmi.builder import build_all, available_fmus
+    if args.aircraft:   # one data file drives the four FMUs and the system
+        from .aircraft_build import build_aircraft
+        if args.fmu:
+            print("steepland build: --aircraft builds all four FMUs; leave out --fmu", file=sys.stderr)
+            return 2
+        try:
+            for path in build_aircraft(args.aircraft, Path(args.dest) if args.dest else None):
+                print(f"built {path}")
+        except ValueError as exc:    # bad data file or a design that cannot be stabilized
+            if args.debug:
+                raise
+            print(f"steepland build: {exc}", file=sys.stderr)
+            return 2
+        return 0
+    args.dest = args.dest or "build"
     names = args.fmu or None
     unknown = [n for n in names or [] if n not in available_fmus()]
     if unknown:
@@ -70,6 +85,11 @@ def _cmd_build(args) -> int:
         from .system_build import build_system
         print(f"built {build_system(Path(args.dest))}")
     return 0
+
+
+def _cmd_aircraft(args) -> int:
+    from .aircraft_build import aircraft_main
+    return aircraft_main(args)
 
 
 def _cmd_design(args) -> int:
@@ -121,9 +141,16 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("build", help="build every FMU into build/ (or DEST)")
-    p.add_argument("dest", nargs="?", default="build", help="output folder")
+    p.add_argument("dest", nargs="?", default=None,
+                   help="output folder; with --aircraft build/NAME (default: build)")
     p.add_argument("--fmu", action="append", help="build only this FMU (repeatable)")
+    p.add_argument("--aircraft", metavar="NAME|FILE",
+                   help="build the four FMUs and the system for this aircraft data set "
+                        "(`steepland aircraft` lists them) or data file")
     p.set_defaults(func=_cmd_build)
+
+    p = sub.add_parser("aircraft", help="list the aircraft data sets (name first, one per line)")
+    p.set_defaults(func=_cmd_aircraft)
 
     p = sub.add_parser("design", help="design the autopilot's filters and control law (writes its gains)")
     p.add_argument("--config", help="design configuration (default: steepland/data/autopilot_design.toml)")

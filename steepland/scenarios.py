@@ -21,7 +21,7 @@ along x and y, 0.30 m/s vertical) and "high" (doubled), wind FMU levels 1 and 2.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 V_APPROACH = 61.73          # m/s (120 kt), paper
 WIND = 5.14                 # m/s (10 kt), paper Table 2
@@ -48,14 +48,16 @@ class Scenario:
     extra: dict = field(default_factory=dict)
     figure: str = ""
 
-    def parameters(self) -> dict[str, object]:
+    def parameters(self, gains: dict | None = None) -> dict[str, object]:
+        """The parameter set; gains: the autopilot's whose eq 111 and glideslope capture
+        place the start (None: the B-737's, fmus/autopilot/autopilot_gains.json)."""
         from .closed_loop import Scenario as LoopScenario, initial_state
 
         wind_speed = WIND if self.wind else 0.0
         wind_from = WIND_FROM[self.wind] if self.wind else 0.0
         init = initial_state(LoopScenario(airspeed=self.airspeed, intercept_deg=self.intercept_deg,
                                           x_capture=CAPTURE_X, warmup=self.warmup, wind_speed=wind_speed,
-                                          wind_from=wind_from))
+                                          wind_from=wind_from), gains)
         p = {
             "aircraft.x0_rwy": init["x0"],
             "aircraft.y0_rwy": init["y0"],
@@ -70,6 +72,17 @@ class Scenario:
         }
         p.update(self.extra)
         return p
+
+
+def for_aircraft(scenario: Scenario, gains: dict) -> Scenario:
+    """The scenario for the aircraft of `gains`: at its design airspeed plus the scenario's
+    offset from the paper's (Figure 19 flies 2.57 m/s, 5 kt, faster)."""
+    offset = scenario.airspeed - V_APPROACH
+    airspeed = gains["design"]["U0"] + offset
+    if offset == 0.0:
+        return replace(scenario, airspeed=airspeed)
+    return replace(scenario, airspeed=airspeed, description=f"{airspeed:.2f} m/s approach, the design airspeed "
+                   f"{offset:+.2f} m/s (the paper's Figure 19: 64.3 m/s for its 61.73 m/s)")
 
 
 def _table2() -> list[Scenario]:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from fmpy import read_model_description
 
-from .scenarios import ALL
+from .scenarios import ALL, for_aircraft
 from .ssp.pack import pack, system_files
 from .ssp.system import COMPONENTS, parameter_set, ssv_text
 
@@ -24,18 +24,22 @@ def _variable_table(build: Path, specs) -> tuple[dict[str, str], dict[str, str |
     return types, units
 
 
-def write_ssp_folder(build: Path, ssp_dir: Path = REPO_SSP) -> tuple:
+def write_ssp_folder(build: Path, ssp_dir: Path = REPO_SSP, gains: dict | None = None) -> tuple:
     """Write ssp_dir/SystemStructure.ssd and ssp_dir/scenarios/*.ssv for the built FMUs;
     return the component specs in the system. Every scenario is also bound inline to each
-    component it sets, as a parameter set named after the scenario (the default first)."""
+    component it sets, as a parameter set named after the scenario (the default first).
+    gains: the autopilot's (another aircraft's): every scenario is flown at its design
+    airspeed (offsets such as Figure 19's kept) and starts where its eq 111 engages."""
     specs = tuple(s for s in COMPONENTS if (build / f"{s.fmu}.fmu").exists())
     names = {s.name for s in specs}
     (ssp_dir / "scenarios").mkdir(parents=True, exist_ok=True)
     types, units = _variable_table(build, specs)
     scenarios = sorted(ALL.values(), key=lambda sc: sc.name != "default")
+    if gains is not None:
+        scenarios = [for_aircraft(sc, gains) for sc in scenarios]
     component_sets: dict[str, list[str]] = {s.name: [] for s in specs}
     for scenario in scenarios:
-        values = {k: v for k, v in scenario.parameters().items() if k.split(".")[0] in names}
+        values = {k: v for k, v in scenario.parameters(gains).items() if k.split(".")[0] in names}
         missing = [k for k in values if k not in types]
         if missing:
             raise KeyError(f"scenario {scenario.name}: {', '.join(missing)} not in the built FMUs")
@@ -49,6 +53,6 @@ def write_ssp_folder(build: Path, ssp_dir: Path = REPO_SSP) -> tuple:
     return specs
 
 
-def build_system(build: Path, ssp_dir: Path = REPO_SSP) -> Path:
-    specs = write_ssp_folder(build, ssp_dir)
+def build_system(build: Path, ssp_dir: Path = REPO_SSP, gains: dict | None = None) -> Path:
+    specs = write_ssp_folder(build, ssp_dir, gains)
     return pack(build, ssp_dir, build / "steepland.ssp", specs)
