@@ -66,3 +66,56 @@ def test_a_bad_data_file_is_refused_before_anything_is_built(tmp_path, capsys):
     assert not dest.exists()
     assert main(["build", "--aircraft", "a380", str(dest)]) == 2
     assert "'a380': neither a known data set" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ the second airframe
+
+def test_the_md11_data_set_is_derived_complete_and_flies_6_deg_above_idle():
+    from steepland.linear_models import G0
+    from steepland_aircraft.model import Aircraft, Airframe
+    from steepland_aircraft.trim import trim
+    d = aircraft_data.load(aircraft_data.resolve("md11"))
+    assert aircraft_data.read_meta(aircraft_data.resolve("md11"))["aircraft"] == "MD-11"
+    tr = trim(Aircraft(Airframe(d)), d["design_airspeed_mps"], d["design_gamma_rad"])
+    assert tr.residual < 1e-8
+    assert d["design_gamma_rad"] == pytest.approx(-0.10471975511965978)
+    # on the 6 deg path at its approach speed the thrust is above idle: the path is flyable
+    assert d["thrust_idle"] < tr.thrust < d["thrust_max"]
+    assert (tr.thrust - d["thrust_idle"]) / (d["mass"] * G0) > 0.002
+    assert d["alpha_ref"] < d["alpha_stall"] and tr.alpha < d["alpha_stall"]
+
+
+def test_the_md11_autopilot_is_designed_by_the_pipeline_and_stable():
+    from steepland.design import gains_dict, run_design
+    g = gains_dict(run_design(aircraft="md11"))
+    assert g["design"]["U0"] == 65.70
+    assert g["lateral"]["law"]["closed_loop_max_eig"] < 1.0
+    assert g["longitudinal"]["law"]["closed_loop_max_eig"] < 1.0
+    for axis in ("lateral", "longitudinal"):
+        assert all(s["max_eig"] < 1.0 for s in g[axis]["filter"]["gains"].values())
+    # no hand tuning: the default configuration's weights (there is no md11_design.toml)
+    assert g["guidance"]["flare_aim_x"] == 340.0
+
+
+def test_a_design_file_beside_the_data_overrides_the_default_weights(tmp_path):
+    from steepland.design import gains_dict, run_design
+    data = tmp_path / "md11_landing.toml"
+    data.write_text(aircraft_data.resolve("md11").read_text())
+    plain = gains_dict(run_design(aircraft=data))
+    (tmp_path / "md11_design.toml").write_text("[longitudinal.control]\ndelta_e_deg = 6.0\n")
+    tuned = gains_dict(run_design(aircraft=data))
+    assert tuned["config_sha256"] != plain["config_sha256"]
+    assert tuned["longitudinal"]["law"]["R"][0][0] == pytest.approx(plain["longitudinal"]["law"]["R"][0][0] / 4.0)
+
+
+def test_the_md11_lands_the_default_scenario(tmp_path_factory):
+    from steepland.flight import fly
+    dest = tmp_path_factory.mktemp("md11")
+    build_aircraft("md11", dest)
+    flight = fly("default", ssp=dest / "steepland.ssp")
+    td = flight.touchdown
+    half_track = aircraft_data.load(aircraft_data.resolve("md11"))["y_main_gear"]
+    assert td["time"] > 0.0
+    assert abs(td["sink_rate"]) < 3.05                 # the touchdown box's sink limit
+    assert abs(td["y_rwy"]) + half_track < 21.3        # both main gears inside 21.3 m (70 ft)
+    assert 0.0 < td["x_rwy"] < 2743.2 - 304.8          # on the runway, past the GPIP

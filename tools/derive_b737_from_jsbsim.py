@@ -26,10 +26,16 @@ What it does
    ``source`` string.
 5. Writes steepland/data/b737_landing.toml (``--write``) or prints it.
 
+The same steps derive other JSBSim transports with the 737's XML structure; what differs is
+the airframe's ``Profile`` (PROFILES: model, loading, design speed, gear contact names and the
+texts of the figures its XML lacks). ``--aircraft md11`` writes
+steepland/data/md11_landing.toml (docs/md11-data.md).
+
 Usage::
 
-    .venv/bin/python tools/derive_b737_from_jsbsim.py            # print
+    .venv/bin/python tools/derive_b737_from_jsbsim.py            # print the B-737's
     .venv/bin/python tools/derive_b737_from_jsbsim.py --write    # write file
+    .venv/bin/python tools/derive_b737_from_jsbsim.py --aircraft md11 --write
 """
 
 from __future__ import annotations
@@ -63,21 +69,17 @@ DEG = math.pi / 180.0
 # ----------------------------------------------------------------------------
 # Design point and configuration
 # ----------------------------------------------------------------------------
-V_DESIGN = 61.73                 # m/s true airspeed (paper: 61.73 m/s, 120 kt)
 GAMMA_DEG = -6.0                 # glideslope
 RHO_DESIGN = 1.225               # kg/m^3 (ISA sea level)
 H_SL_FT = 0.0                    # ISA sea level ...
 TERRAIN_FT = -500.0              # ... with the ground 500 ft below: no ground effect
-FUEL_LBS = (3500.0, 3500.0, 0.0)  # left wing, right wing, centre tank
 C_SPA = 1.73                     # paper eq (16): delta_sp = 1.73 delta_A
 AILERON_SHARE = 0.5              # share of JSBSim's roll power given to the ailerons
 K_ADVERSE_YAW = -0.15            # Nelson's empirical aileron-yaw factor K (Cn_da = 2 K CL Cl_da)
 SPOILER_YAW_RATIO = 0.1          # Cn_dsp / Cl_dsp (small proverse yaw, assumption)
 
-# Height of the horizontal tail's aerodynamic centre above JSBSim's AERORP, body axes (737.xml has
-# no tail height): the 737's stabilizer sits near the fuselage centreline, its low wing at the
-# fuselage bottom, about half the 3.76 m fuselage depth lower (estimate, not from a drawing)
-HTAIL_ABOVE_RP_M = 2.0
+# The height of the horizontal tail's aerodynamic centre above JSBSim's AERORP (the XML has no
+# tail height) is the profile's htail_above_rp (estimate, not from a drawing)
 AERORP_MAC_FRACTION = 0.25       # assumption: 737.xml's AERORP is the quarter-chord point of the MAC
 GROUND_EFFECT_TABLES = ("aero/function/kCLge", "aero/function/kCDge")
 
@@ -85,20 +87,115 @@ PAPER_ENGINE_POLE = 0.5          # 1/s, paper eq (34)
 PAPER_ENGINE_GAIN_KLBF = 0.298   # 1000 lbf / (deg s), paper eq (34)
 
 SCRIPT = "tools/derive_b737_from_jsbsim.py"
-JSB = f"JSBSim {jsbsim.__version__} aircraft/737/737.xml"
-
 REPO = Path(__file__).resolve().parents[1]
-DEFAULT_OUT = REPO / "steepland" / "data" / "b737_landing.toml"
+
+
+class Profile:
+    """What differs between the airframes this tool derives: which JSBSim model, its loading
+    and design speed, the names of its gear contacts, and the texts of the figures that are
+    not in its XML (each an assumption with its reason)."""
+
+    def __init__(self, **kw):
+        self.__dict__.update(kw)
+
+    @property
+    def xml(self):
+        return f"{self.model}.xml"
+
+    @property
+    def jsb(self):
+        return f"JSBSim {jsbsim.__version__} aircraft/{self.model}/{self.model}.xml"
+
+
+PROFILES = {
+    "b737": Profile(
+        name="b737", aircraft="B-737", model="737", engine="CFM56", v_design=61.73,
+        v_design_text="61.73 m/s", fuel_lbs=(3500.0, 3500.0, 0.0), weight_lbs=90000.0,
+        contacts=("Left Main Gear", "Right Main Gear", "Nose Gear"), ground_effect_model="737",
+        fin_arm_ft=None, fin_arm_text="",
+        mass_text="emptywt 83,000 lb + 7,000 lb fuel (tanks 0/1 = 3,500 lb each, centre 0), "
+                  "inertia/mass-slugs = {mass_slug:.3f} slug at trim (JSBSim's 737 trims on -6 deg only near "
+                  "90,000 lb; at its default 107,000 lb the elevator saturates)",
+        mass_min=(83000.0, "{jsb}: emptywt 83,000 lb, the empty weight of the data's airplane (the aircraft "
+                           "FMU's lowest mass)"),
+        mass_max=(114000.0, "the 737-300's maximum landing weight, 114,000 lb / 51,709 kg (Boeing 737 Classic "
+                            "operations manual, Limitations)"),
+        htail_above_rp=2.0,
+        htail_text="estimate (737.xml gives no tail height): height of the horizontal tail's aerodynamic centre "
+                   "above AERORP in body axes; the 737's stabilizer sits near the fuselage centreline and its low "
+                   "wing at the fuselage bottom, about half the 3.76 m (12 ft 4 in) fuselage depth lower; used only "
+                   "by the ground-effect downwash at the tail",
+        gearing_text="paper eq (16): delta_sp = 1.73 delta_A (the TCV B-737's flight spoilers slaved to the wheel)",
+        ds_text="assumption: Boeing 737 FCOM (737NG, D6-27370, 9.20 Flight Controls) gives stabilizer trim in "
+                "units (manual trim -0.20 to 16.9 units; AMM task 27-41-00 travel 0 to 17 units); 1 unit taken as "
+                "1 deg and the 17 deg travel centred on ds_ref (placement unknown)",
+        ds_rate_text="assumption: order of the B-737 electric stabilizer trim rate with flaps extended, 0.4 deg/s; "
+                     "no citable Boeing figure found",
+        header="B-737 (NASA TCV) landing-configuration data set for steepland.", doc="docs/b737-data.md",
+        description=(
+            "NASA TCV B-737 steep-approach autoland: aircraft data set at the design point (landing flaps, gear "
+            "down, 61.73 m/s true airspeed, -6 deg flight path, ISA sea level), derived from JSBSim's public 737 "
+            "model with handbook estimates for the derivatives that model lacks. Every figure carries its source."),
+        derivation_tail=(
+            "No published NASA/Boeing B-737 derivative set could be read "
+            "(NASA/CR-2004-213021, B-737 Linear Autoland Simulink Model, was found but its tables were not "
+            "accessible)."),
+    ),
+    "md11": Profile(
+        name="md11", aircraft="MD-11", model="MD11", engine="CF6-80C2", v_design=65.70,
+        v_design_text="65.70 m/s",
+        fuel_lbs=(7500.0, 7500.0, 7500.0, 7500.0), weight_lbs=408300.0,
+        contacts=("LEFT_MLG", "RIGHT_MLG", "NOSE_LG"), ground_effect_model="737",
+        fin_arm_ft="htailarm",
+        fin_arm_text="MD11.xml gives vtailarm = 0 (not set): the fin arm l_v is taken as its htailarm "
+                     "(assumption: fin and tailplane sit at about the same distance aft)",
+        mass_text="emptywt 378,300 lb + 30,000 lb fuel (7,500 lb in each of the 4 tanks, all at the CG), "
+                  "inertia/mass-slugs = {mass_slug:.3f} slug at trim (assumption: a landing with about "
+                  "30,000 lb of fuel left)",
+        mass_min=(378300.0, "{jsb}: emptywt 378,300 lb, the empty weight of the data's airplane (the aircraft "
+                            "FMU's lowest mass)"),
+        mass_max=(481500.0, "the MD-11's maximum design landing weight, 481,500 lb (basic passenger version, "
+                            "as McDonnell Douglas' airport-planning characteristics give it; not read from the "
+                            "document here)"),
+        htail_above_rp=3.0,
+        htail_text="estimate (MD11.xml gives no tail height): height of the horizontal tail's aerodynamic "
+                   "centre above AERORP in body axes; the MD-11's tailplane sits on the rear fuselage near its "
+                   "centreline, the low wing at the fuselage bottom, about half the 6.0 m fuselage diameter "
+                   "lower; used only by the ground-effect downwash at the tail",
+        gearing_text="assumption: the paper's eq (16) gearing delta_sp = 1.73 delta_A of the TCV B-737 (no MD-11 "
+                     "figure; the roll power is split as for the B-737, see Cl_da)",
+        ds_text="assumption (no MD-11 figure found; MD11.xml has no stabilizer): the B-737's stabilizer trim "
+                "travel, 17 units taken as 17 deg centred on ds_ref",
+        ds_rate_text="assumption (no MD-11 figure found): the B-737's 0.4 deg/s stabilizer trim rate",
+        header="MD-11 landing-configuration data set for steepland.", doc="docs/md11-data.md",
+        description=(
+            "MD-11 (three-engine wide-body transport) on the steepland 6 deg approach: aircraft data set at the "
+            "design point (landing flaps, gear down, 65.70 m/s true airspeed, -6 deg flight path, ISA sea level, "
+            "408,300 lb), derived by the same tool as the B-737's from JSBSim's public MD11 model, with the same "
+            "handbook estimates for the derivatives that model lacks. Every figure carries its source."),
+        derivation_tail=(
+            "The design airspeed is the model's 1-g stall speed in landing configuration (CL_max = the CLalpha "
+            "table's peak plus dCLflap, at 408,300 lb) times 1.1541, the ratio of the paper's 61.73 m/s to the "
+            "same stall speed of JSBSim's 737; docs/md11-data.md."),
+    ),
+}
+P = PROFILES["b737"]       # the airframe being derived (main() sets it)
+#: the paper's 61.73 m/s over the 1-g stall speed of JSBSim's 737 in landing configuration
+#: (53.488 m/s, stall_speed at 90,000 lb; printed in the diagnostics): the other airframes fly
+#: their approach with the same margin
+V_OVER_VS_737 = 1.1541
+#: the B-737 data's throttle travel, deg ((thrust_max - thrust_idle) / the paper's eq 34 static gain)
+THROTTLE_RANGE_737 = 57.57453
 
 
 # ----------------------------------------------------------------------------
 # JSBSim set-up and trim
 # ----------------------------------------------------------------------------
 def _stripped_aircraft_dir(root: Path) -> Path:
-    """A temporary aircraft directory whose 737.xml has no top-level <input>."""
-    tmp = Path(tempfile.mkdtemp(prefix="b737_jsbsim_"))
-    shutil.copytree(root / "aircraft" / "737", tmp / "737")
-    xml_path = tmp / "737" / "737.xml"
+    """A temporary aircraft directory whose model XML has no top-level <input>."""
+    tmp = Path(tempfile.mkdtemp(prefix=f"{P.name}_jsbsim_"))
+    shutil.copytree(root / "aircraft" / P.model, tmp / P.model)
+    xml_path = tmp / P.model / P.xml
     tree = ET.parse(xml_path)
     top = tree.getroot()
     for element in list(top.findall("input")):
@@ -108,7 +205,7 @@ def _stripped_aircraft_dir(root: Path) -> Path:
 
 
 def trim_jsbsim():
-    """Load the 737, set the landing configuration and trim at the design point."""
+    """Load the model, set the landing configuration and trim at the design point."""
     root = Path(jsbsim.get_default_root_dir())
     aircraft_dir = _stripped_aircraft_dir(root)
     fdm = jsbsim.FGFDMExec(str(root))
@@ -117,17 +214,17 @@ def trim_jsbsim():
     fdm.set_engine_path(str(root / "engine"))
     fdm.set_systems_path(str(root / "systems"))
     try:
-        if not fdm.load_model("737"):
-            raise RuntimeError("JSBSim could not load the 737")
+        if not fdm.load_model(P.model):
+            raise RuntimeError(f"JSBSim could not load the {P.model}")
     finally:
         shutil.rmtree(aircraft_dir, ignore_errors=True)   # everything is loaded by now
     fdm.disable_input()  # belt and braces: no <input> left, and no sockets either
 
-    for i, lbs in enumerate(FUEL_LBS):
+    for i, lbs in enumerate(P.fuel_lbs):
         fdm[f"propulsion/tank[{i}]/contents-lbs"] = lbs
     fdm["ic/terrain-elevation-ft"] = TERRAIN_FT
     fdm["ic/h-sl-ft"] = H_SL_FT
-    fdm["ic/vt-kts"] = V_DESIGN / KT
+    fdm["ic/vt-kts"] = P.v_design / KT
     fdm["ic/gamma-deg"] = GAMMA_DEG
     fdm["ic/beta-deg"] = 0.0
     fdm["ic/phi-deg"] = 0.0
@@ -141,12 +238,12 @@ def trim_jsbsim():
     checks = {
         "fcs/flap-pos-norm": 1.0,
         "gear/gear-pos-norm": 1.0,
-        "inertia/weight-lbs": 90000.0,
+        "inertia/weight-lbs": P.weight_lbs,
     }
     for prop, want in checks.items():
         if abs(fdm[prop] - want) > 1e-6 * max(1.0, abs(want)):
             raise RuntimeError(f"after trim {prop} = {fdm[prop]}, expected {want}")
-    if abs(fdm["velocities/vt-fps"] * FT - V_DESIGN) > 1e-3:
+    if abs(fdm["velocities/vt-fps"] * FT - P.v_design) > 1e-3:
         raise RuntimeError("trim airspeed differs from the design airspeed")
     if abs(fdm["flight-path/gamma-deg"] - GAMMA_DEG) > 1e-3:
         raise RuntimeError("trim flight-path angle differs from -6 deg")
@@ -290,6 +387,7 @@ class Airframe:
     """Coefficients about the CG as functions of the state, from 737.xml."""
 
     def __init__(self, fdm, xml_path: Path):
+        self.xml_path = xml_path
         self.model = AeroModel(xml_path)
         self.base = {p: fdm[p] for p in self.model.properties}
         self.rho_slug = fdm["atmosphere/rho-slugs_ft3"]
@@ -384,9 +482,9 @@ def engine_thrust_lbf(root: Path, fdm, throttle: float) -> float:
     with idle = Mil * IdleLookup; the N2 spool settles to the same value in
     steady running (FGTurbine::Run with N2norm = throttle).
     """
-    top = ET.parse(root / "engine" / "CFM56.xml").getroot()
+    top = ET.parse(root / "engine" / f"{P.engine}.xml").getroot()
     mil = float(top.find("milthrust").text)
-    bleed = float(top.find("bleed").text)
+    bleed = float(top.findtext("bleed", "0"))   # FGTurbine's default: no bleed
     tables = {f.get("name"): Table(f.find("table")) for f in top.findall("function")}
     props = {"velocities/mach": fdm["velocities/mach"],
              "atmosphere/density-altitude": fdm["atmosphere/density-altitude"]}
@@ -414,9 +512,44 @@ class DataSet:
         return self.entries[name][0]
 
 
+def _fn(top, name: str) -> ET.Element:
+    for f in top.find("aerodynamics").iter("function"):
+        if f.get("name") == f"aero/coefficient/{name}":
+            return f
+    raise KeyError(f"{P.xml} has no aero/coefficient/{name}")
+
+
+def xml_value(top, name: str) -> float:
+    """The constant factor (<value>) of the aero function aero/coefficient/<name>."""
+    return float(_fn(top, name).find(".//value").text)
+
+
+def xml_table(top, name: str) -> Table:
+    return Table(_fn(top, name).find(".//table"))
+
+
+def control_range(top, name: str) -> tuple[float, float]:
+    """The <range> of the <flight_control> component named `name`."""
+    for c in top.find("flight_control").iter():
+        if c.get("name") == name and c.find("range") is not None:
+            return float(c.find("range/min").text), float(c.find("range/max").text)
+    raise KeyError(f"{P.xml} has no flight-control component {name!r} with a range")
+
+
+def stall_speed(air, weight_lbf: float) -> float:
+    """1-g stall speed (m/s) in the landing configuration: CL_max = the CLalpha table's peak plus
+    the flap and gear lift terms at the trim configuration, elevator 0 (the model's own CL_max)."""
+    top = ET.parse(air.xml_path).getroot()
+    table = xml_table(top, "CLalpha")
+    i = max(range(len(table.y)), key=lambda k: table.y[k])
+    cl_max = air.coefficients(dict(air.trim_state, alpha=table.x[i], de=0.0, q=0.0, alphadot=0.0))["CL"]
+    rho = air.rho_slug * SLUG_FT3
+    return math.sqrt(2.0 * weight_lbf * LBF / (rho * air.S * FT * FT * cl_max))
+
+
 def derive():
     fdm, root = trim_jsbsim()
-    xml_path = root / "aircraft" / "737" / "737.xml"   # the original (same <aerodynamics>)
+    xml_path = root / "aircraft" / P.model / P.xml   # the original (same <aerodynamics>)
     air = Airframe(fdm, xml_path)
     ts = air.trim_state
 
@@ -457,7 +590,7 @@ def derive():
               "Cn_p": d_p["Cn"], "Cn_da": d_da["Cn"]}
     for k, v in absent.items():
         if abs(v) > 1e-9:
-            raise RuntimeError(f"{k} = {v}: expected absent from 737.xml")
+            raise RuntimeError(f"{k} = {v}: expected absent from {P.xml}")
 
     # --- the polar: CD = CD_0 + CD_k (CL - CL_mindrag)^2 over alpha in [0, 0.22] ---
     cls, cds = [], []
@@ -493,10 +626,15 @@ def derive():
                  for e in top.find("propulsion").findall("engine")]
     pitch_orient = [float(e.find("thruster/orient/pitch").text)
                     for e in top.find("propulsion").findall("engine")]
-    main_r = body(contacts["Right Main Gear"])
-    main_l = body(contacts["Left Main Gear"])
-    nose = body(contacts["Nose Gear"])
-    eng = body(thrusters[0])
+    left, right, nose_name = P.contacts
+    main_r = body(contacts[right])
+    main_l = body(contacts[left])
+    nose = body(contacts[nose_name])
+    # the mean thrust point (the engines' y offsets cancel, checked below)
+    mean = tuple(sum(t[k] for t in thrusters) / len(thrusters) for k in range(3))
+    if abs(mean[1]) > 1e-9:
+        raise RuntimeError(f"the engines' y offsets do not cancel: mean y {mean[1]} in")
+    eng = body(mean)
     metrics = top.find("metrics")
     ht_area = float(metrics.find("htailarea").text)
     ht_arm = float(metrics.find("htailarm").text)
@@ -508,98 +646,127 @@ def derive():
     t_trim_1 = engine_thrust_lbf(root, fdm, thr_trim)
     if abs(t_trim_1 - fdm["propulsion/engine[0]/thrust-lbs"]) > 1e-6 * t_trim_1:
         raise RuntimeError("engine formula does not reproduce JSBSim's trim thrust")
-    t_idle = 2 * engine_thrust_lbf(root, fdm, 0.0) * LBF
-    t_max = 2 * engine_thrust_lbf(root, fdm, 1.0) * LBF
-    t_trim = (fdm["propulsion/engine[0]/thrust-lbs"] + fdm["propulsion/engine[1]/thrust-lbs"]) * LBF
+    n_eng = len(thrusters)
+    t_idle = n_eng * engine_thrust_lbf(root, fdm, 0.0) * LBF
+    t_max = n_eng * engine_thrust_lbf(root, fdm, 1.0) * LBF
+    t_trim = sum(fdm[f"propulsion/engine[{i}]/thrust-lbs"] for i in range(n_eng)) * LBF
     static_gain = PAPER_ENGINE_GAIN_KLBF / PAPER_ENGINE_POLE * 1000.0 * LBF   # N/deg
     throttle_range_deg = (t_max - t_idle) / static_gain
+    if P.name != "b737":
+        # the paper's gain is the B-737's: another airframe keeps the B-737's lever travel and
+        # its eq 34 gain scales with its idle-to-max thrust
+        throttle_range_deg = THROTTLE_RANGE_737
+        static_gain = (t_max - t_idle) / throttle_range_deg
+    rate_gain = static_gain * PAPER_ENGINE_POLE
 
     # ------------------------------------------------------------------------------
     ds = DataSet()
     at_trim = (f"{SCRIPT}: central difference at the JSBSim trim point "
-               f"(alpha {alpha0:.5f} rad, 61.73 m/s, gamma -6 deg, ISA SL, flaps 1, gear down, "
-               f"90,000 lb), moments about the trim CG")
+               f"(alpha {alpha0:.5f} rad, {P.v_design_text}, gamma {GAMMA_DEG:g} deg, ISA SL, flaps 1, gear down, "
+               f"{P.weight_lbs:,.0f} lb), moments about the trim CG")
+    X = P.xml
+    top = ET.parse(xml_path).getroot()
+    mb = top.find("mass_balance")
 
     # mass and inertia
-    ds.add("mass", mass_slug * SLUG, "kg",
-           f"{JSB}: emptywt 83,000 lb + 7,000 lb fuel (tanks 0/1 = 3,500 lb each, centre 0), "
-           f"inertia/mass-slugs = {mass_slug:.3f} slug at trim (JSBSim's 737 trims on -6 deg only near 90,000 lb; at its default 107,000 lb the elevator saturates)")
-    for key, val, xml in (("Ixx", ixx, "562000"), ("Iyy", iyy, "1.473e+06"), ("Izz", izz, "1.894e+06")):
+    ds.add("mass", mass_slug * SLUG, "kg", f"{P.jsb}: " + P.mass_text.format(mass_slug=mass_slug))
+    ds.add("mass_min", P.mass_min[0] * LBM, "kg", P.mass_min[1].format(jsb=P.jsb))
+    ds.add("mass_max", P.mass_max[0] * LBM, "kg", P.mass_max[1].format(jsb=P.jsb))
+    for key, val in (("Ixx", ixx), ("Iyy", iyy), ("Izz", izz)):
+        xml = f"{float(mb.find(key.lower()).text):g}"
         ds.add(key, val * SLUG_FT2, "kg*m^2",
-               f"{JSB}: <mass_balance> {key.lower()} = {xml} slug ft^2 (empty) plus the fuel tanks as point "
+               f"{P.jsb}: <mass_balance> {key.lower()} = {xml} slug ft^2 (empty) plus the fuel tanks as point "
                f"masses about the total CG; JSBSim inertia/{key.lower()}-slugs_ft2 = {val:.1f} at trim")
     ds.add("Ixz", ixz_int * SLUG_FT2, "kg*m^2",
-           f"{JSB}: <mass_balance negated_crossproduct_inertia='true'> ixz = 8000 slug ft^2 is the tensor "
-           f"element, i.e. integral(x z dm) = -8000 for the empty aircraft; with fuel, JSBSim "
+           f"{P.jsb}: <mass_balance negated_crossproduct_inertia='true'> ixz = {float(mb.findtext('ixz', '0')):g} "
+           f"slug ft^2 is the tensor "
+           f"element{'' if mb.find('ixz') is not None else ' (absent: 0)'}, i.e. integral(x z dm) = "
+           f"{0.0 - float(mb.findtext('ixz', '0')):g} for the empty aircraft; with fuel, JSBSim "
            f"inertia/ixz-slugs_ft2 = {fdm['inertia/ixz-slugs_ft2']:.1f} (= -integral, checked against the "
            f"point masses by {SCRIPT}). Value = integral(x z dm), body axes x forward, z down, about the CG")
 
     # geometry
-    ds.add("S", S * FT ** 2, "m^2", f"{JSB}: <metrics> wingarea 1171.0 ft^2")
-    ds.add("b", b * FT, "m", f"{JSB}: <metrics> wingspan 94.70 ft")
-    ds.add("cbar", c * FT, "m", f"{JSB}: <metrics> chord 12.31 ft (mean aerodynamic chord)")
-    gear_src = (f"{JSB}: <ground_reactions> contact 'Left/Right Main Gear' at structural "
-                f"(648, +/-100, -84) in (JSBSim contact point = bottom of the tyre, strut uncompressed), "
+    ds.add("S", S * FT ** 2, "m^2", f"{P.jsb}: <metrics> wingarea {S:.1f} ft^2")
+    ds.add("b", b * FT, "m", f"{P.jsb}: <metrics> wingspan {b:.2f} ft")
+    ds.add("cbar", c * FT, "m", f"{P.jsb}: <metrics> chord {c:.2f} ft (mean aerodynamic chord)")
+    g = contacts[right]
+    mains = f"'Left/Right Main Gear'" if left == "Left Main Gear" else f"'{left}'/'{right}'"
+    gear_src = (f"{P.jsb}: <ground_reactions> contact {mains} at structural "
+                f"({g[0]:g}, +/-{g[1]:g}, {g[2]:g}) in (JSBSim contact point = bottom of the tyre, strut uncompressed), "
                 f"minus the trim CG ({cg[0]:.2f}, {cg[1]:.2f}, {cg[2]:.2f}) in, structural->body axes")
     ds.add("x_main_gear", main_r[0], "m", gear_src)
     ds.add("y_main_gear", main_r[1], "m", gear_src + "; gear at +/- this y")
     assert abs(main_l[1] + main_r[1]) < 1e-12
     ds.add("z_main_gear", main_r[2], "m", gear_src)
-    nose_src = (f"{JSB}: <ground_reactions> contact 'Nose Gear' at structural (158, 0, -84) in, "
+    g = contacts[nose_name]
+    nose_src = (f"{P.jsb}: <ground_reactions> contact '{nose_name}' at structural ({g[0]:g}, {g[1]:g}, {g[2]:g}) in, "
                 f"minus the trim CG, body axes")
     ds.add("x_nose_gear", nose[0], "m", nose_src)
     ds.add("z_nose_gear", nose[2], "m", nose_src)
     for k in ("x_accel", "y_accel", "z_accel"):
-        ds.add(k, 0.0, "m", "no data: 737.xml and the paper give no accelerometer position; "
+        ds.add(k, 0.0, "m", f"no data: {X} and the paper give no accelerometer position; "
                "0 (accelerometers taken at the CG)")
-    eng_src = (f"{JSB}: <propulsion> thruster locations (540, +/-193, -40) in structural, minus the trim "
-               f"CG, body axes (both engines; their y offsets cancel)")
+    if len(thrusters) == 2 and thrusters[0][0::2] == thrusters[1][0::2]:
+        t0 = thrusters[0]
+        where = f"({t0[0]:g}, +/-{abs(t0[1]):g}, {t0[2]:g}) in structural"
+        which = "both engines; their y offsets cancel"
+    else:
+        where = ", ".join(f"({t[0]:g}, {t[1]:g}, {t[2]:g})" for t in thrusters) + " in structural, their mean"
+        which = f"all {len(thrusters)} engines; their y offsets cancel"
+    eng_src = (f"{P.jsb}: <propulsion> thruster locations {where}, minus the trim "
+               f"CG, body axes ({which})")
     ds.add("x_thrust", eng[0], "m", eng_src)
     ds.add("z_thrust", eng[2], "m", eng_src)
     ds.add("thrust_angle", pitch_orient[0] * DEG, "rad",
-           f"{JSB}: <thruster><orient> pitch = {pitch_orient[0]:g} deg for both engines")
-    ds.add("x_tail_arm", ht_arm * FT, "m", f"{JSB}: <metrics> htailarm 48.04 ft")
-    rp_src = (f"{JSB}: <metrics> AERORP at structural (625, 0, 24) in, minus the trim CG "
+           f"{P.jsb}: <thruster><orient> pitch = {pitch_orient[0]:g} deg for "
+           + ("both engines" if len(thrusters) == 2 else f"all {len(thrusters)} engines"))
+    if len(set(pitch_orient)) != 1:
+        raise RuntimeError(f"the engines' pitch orientations differ: {pitch_orient}")
+    ds.add("x_tail_arm", ht_arm * FT, "m", f"{P.jsb}: <metrics> htailarm {ht_arm:.2f} ft")
+    rp = Airframe._location(xml_path, "metrics", "AERORP")
+    rp_src = (f"{P.jsb}: <metrics> AERORP at structural ({rp[0]:g}, {rp[1]:g}, {rp[2]:g}) in, minus the trim CG "
               f"({cg[0]:.2f}, {cg[1]:.2f}, {cg[2]:.2f}) in, structural->body axes: the point at which "
               f"JSBSim applies the aerodynamic forces and whose height over the span is aero/h_b-mac-ft, the "
               f"argument of the ground-effect tables")
     ds.add("x_aero_ref", air.r_rp[0] * FT, "m", rp_src)
     ds.add("z_aero_ref", air.r_rp[2] * FT, "m", rp_src)
-    ds.add("z_htail_above_aero_ref", HTAIL_ABOVE_RP_M, "m",
-           "estimate (737.xml gives no tail height): height of the horizontal tail's aerodynamic centre "
-           "above AERORP in body axes; the 737's stabilizer sits near the fuselage centreline and its low "
-           "wing at the fuselage bottom, about half the 3.76 m (12 ft 4 in) fuselage depth lower; used only "
-           "by the ground-effect downwash at the tail")
-    ds.add("cg_mac_ref", AERORP_MAC_FRACTION + (cg[0] - 625.0) / (c * 12.0), "1",
-           f"{JSB}: trim CG x {cg[0]:.2f} in, AERORP x 625 in, MAC 12.31 ft = 147.72 in; assumption: AERORP "
-           f"is the quarter-chord point of the MAC (737.xml does not say where the MAC lies), so the trim "
-           f"CG is at 0.25 + ({cg[0]:.2f} - 625)/147.72 of the MAC")
+    ds.add("z_htail_above_aero_ref", P.htail_above_rp, "m", P.htail_text)
+    ds.add("cg_mac_ref", AERORP_MAC_FRACTION + (cg[0] - rp[0]) / (c * 12.0), "1",
+           f"{P.jsb}: trim CG x {cg[0]:.2f} in, AERORP x {rp[0]:g} in, MAC {c:.2f} ft = {c * 12:.2f} in; assumption: AERORP "
+           f"is the quarter-chord point of the MAC ({X} does not say where the MAC lies), so the trim "
+           f"CG is at 0.25 + ({cg[0]:.2f} - {rp[0]:g})/{c * 12:.2f} of the MAC")
 
     # longitudinal ------------------------------------------------------------------
-    cl_table = next(Table(f.find("product/table")) for f in top.find("aerodynamics").iter("function")
-                    if f.get("name") == "aero/coefficient/CLalpha")
+    cl_table = xml_table(top, "CLalpha")
+    v = {n: xml_value(top, n) for n in ("CLde", "CDi", "CDflap", "CDgear", "CDde", "dCLflap", "Cmalpha",
+                                        "Cmadot", "Cmq", "CYb", "Clb", "Cnb", "Clp", "Clr", "Cnr", "Cldr", "Cndr")}
+    cd0_table = xml_table(top, "CD0")
+    cmde_table = xml_table(top, "Cmde")
+    clda_table = xml_table(top, "Clda")
+    cl_at0 = cl_table.value({cl_table.vars[0][1]: 0.0})
     i_peak = max(range(len(cl_table.y)), key=lambda i: cl_table.y[i])
     ds.add("alpha_stall", cl_table.x[i_peak], "rad",
-           f"{JSB}: the CLalpha table peaks at alpha {cl_table.x[i_peak]:g} rad (CL {cl_table.y[i_peak]:g}) and "
+           f"{P.jsb}: the CLalpha table peaks at alpha {cl_table.x[i_peak]:g} rad (CL {cl_table.y[i_peak]:g}) and "
            f"falls beyond it: the end of the linear CL_alpha, above which no trim is accepted")
-    ds.add("alpha_ref", alpha0, "rad", f"{JSB}: JSBSim trim (simulation/do_simple_trim = 1), aero/alpha-rad; "
-           f"737.xml has no wing incidence, so this is the body angle of attack")
-    ds.add("CL_ref", ref["CL"], "1", f"{JSB}: LIFT axis sum / (qbar S) at trim (CLalpha table + dCLflap 0.9 + "
-           f"CLde 0.2*de), evaluated by {SCRIPT}")
-    ds.add("CD_ref", ref["CD"], "1", f"{JSB}: DRAG axis sum / (qbar S) at trim (CD0 table + 0.043 CL^2 + "
-           f"CDflap 0.059 + CDgear 0.015 + CDde 0.059|de|), evaluated by {SCRIPT}")
-    ds.add("Cm_ref", ref["Cm"], "1", f"{JSB}: PITCH axis about AERORP plus the AERORP->CG transfer of the "
+    ds.add("alpha_ref", alpha0, "rad", f"{P.jsb}: JSBSim trim (simulation/do_simple_trim = 1), aero/alpha-rad; "
+           f"{X} has no wing incidence, so this is the body angle of attack")
+    ds.add("CL_ref", ref["CL"], "1", f"{P.jsb}: LIFT axis sum / (qbar S) at trim (CLalpha table + dCLflap {v['dCLflap']:g} + "
+           f"CLde {v['CLde']:g}*de), evaluated by {SCRIPT}")
+    ds.add("CD_ref", ref["CD"], "1", f"{P.jsb}: DRAG axis sum / (qbar S) at trim (CD0 table + {v['CDi']:g} CL^2 + "
+           f"CDflap {v['CDflap']:g} + CDgear {v['CDgear']:g} + CDde {v['CDde']:g}|de|), evaluated by {SCRIPT}")
+    ds.add("Cm_ref", ref["Cm"], "1", f"{P.jsb}: PITCH axis about AERORP plus the AERORP->CG transfer of the "
            f"aero force (r x F, as FGAerodynamics does) at trim; equals minus the thrust pitching moment")
     ds.add("de_ref", 0.0, "rad", "reference elevator position of CL_0/Cm_0 (chosen as 0, brief)")
     ds.add("ds_ref", 0.0, "rad", "reference stabilizer position of CL_0/Cm_0: 0 = the fixed tail of "
-           "JSBSim's 737 (737.xml has no movable stabilizer)")
+           f"JSBSim's {P.model} ({X} has no movable stabilizer)")
     cl_a, cd_a, cm_a = d_alpha["CL"], d_alpha["CD"], d_alpha["Cm"]
     ds.add("CL_0", ref["CL"] - cl_a * alpha0 - d_de["CL"] * de0, "1",
-           f"{JSB}: CLalpha table value 0.20 at alpha = 0 + dCLflap 0.9 (flaps full); equals the "
+           f"{P.jsb}: CLalpha table value {cl_at0:.2f} at alpha = 0 + dCLflap {v['dCLflap']:g} (flaps full); equals the "
            f"linearisation intercept CL_ref - CL_alpha alpha_ref - CL_de de_trim")
-    ds.add("CL_alpha", cl_a, "1/rad", f"{JSB}: CLalpha table slope (1.20-0.20)/0.23 per rad; {at_trim}")
-    ds.add("CL_u", d_u["CL"], "1", f"{JSB}: no Mach or speed dependence of lift below M 0.79; {at_trim}")
-    ds.add("CL_de", d_de["CL"], "1/rad", f"{JSB}: CLde = 0.2 per rad of fcs/elevator-pos-rad; {at_trim}")
+    ds.add("CL_alpha", cl_a, "1/rad", f"{P.jsb}: CLalpha table slope ({cl_table.y[i_peak]:.2f}-{cl_at0:.2f})/"
+           f"{cl_table.x[i_peak]:g} per rad; {at_trim}")
+    ds.add("CL_u", d_u["CL"], "1", f"{P.jsb}: no Mach or speed dependence of lift below M 0.79; {at_trim}")
+    ds.add("CL_de", d_de["CL"], "1/rad", f"{P.jsb}: CLde = {v['CLde']:g} per rad of fcs/elevator-pos-rad; {at_trim}")
 
     # Tail relations (Etkin & Reid 1996 ch. 5; Nelson 1998 ch. 3): CL_q = 2 eta V_H a_t,
     # Cm_q(tail) = -2 eta V_H a_t l_t/cbar, CL_adot = 2 eta V_H a_t deps/dalpha,
@@ -610,167 +777,192 @@ def derive():
     eta_at = -cm_q / (2.0 * v_h * ht_arm / c)
     tail_src = (f"handbook tail relations (Etkin & Reid, Dynamics of Flight 3rd ed. ch. 5; Nelson, Flight "
                 f"Stability and Automatic Control 2nd ed. ch. 3) with V_H = S_t l_t/(S cbar) = {v_h:.4f} "
-                f"(737.xml htailarea 348 ft^2, htailarm 48.04 ft) and eta*a_t = {eta_at:.3f}/rad implied by "
-                f"JSBSim's Cmq = -27 (tail-dominated pitch damping)")
+                f"({X} htailarea {ht_area:g} ft^2, htailarm {ht_arm:.2f} ft) and eta*a_t = {eta_at:.3f}/rad implied by "
+                f"JSBSim's Cmq = {v['Cmq']:g} (tail-dominated pitch damping)")
     ds.add("CL_q", -cm_q * c / ht_arm, "1",
-           f"estimate, absent from 737.xml: CL_q = 2 eta V_H a_t = -Cm_q cbar/l_t; {tail_src}")
+           f"estimate, absent from {X}: CL_q = 2 eta V_H a_t = -Cm_q cbar/l_t; {tail_src}")
     ds.add("CL_alphadot", -cm_adot * c / ht_arm, "1",
-           f"estimate, absent from 737.xml: CL_alphadot = 2 eta V_H a_t deps/dalpha = -Cm_alphadot cbar/l_t "
+           f"estimate, absent from {X}: CL_alphadot = 2 eta V_H a_t deps/dalpha = -Cm_alphadot cbar/l_t "
            f"(implied deps/dalpha = {cm_adot / cm_q:.3f}); {tail_src}")
     ds.add("CL_ds", eta_at * ht_area / S, "1/rad",
-           f"estimate (737.xml has no movable stabilizer): all-moving-tail incidence derivative "
+           f"estimate ({X} has no movable stabilizer): all-moving-tail incidence derivative "
            f"CL_ih = eta a_t S_t/S; {tail_src}")
 
-    ds.add("CD_0", cd_0, "1", f"{JSB}: exact quadratic fit CD = CD_0 + CD_k (CL - CL_mindrag)^2 of the "
-           f"737.xml polar for alpha in [0, 0.22] rad, flaps full, gear down, de = 0 (max residual "
+    ds.add("CD_0", cd_0, "1", f"{P.jsb}: exact quadratic fit CD = CD_0 + CD_k (CL - CL_mindrag)^2 of the "
+           f"{X} polar for alpha in [0, 0.22] rad, flaps full, gear down, de = 0 (max residual "
            f"{polar_resid:.1e}); CD_0 is the drag at CL_mindrag, NOT the zero-lift drag")
-    ds.add("CD_k", cd_k, "1", f"{JSB}: CDi factor 0.043 (exactly recovered by the fit; no ground effect)")
-    ds.add("CL_mindrag", cl_md, "1", f"{JSB}: from the fit; negative because the CD0 table rises "
-           f"linearly with alpha > 0 (0.021 at 0 to 0.042 at 0.26 rad); valid for alpha in [0, 0.23] rad only")
-    ds.add("CD_alpha", cd_a, "1/rad", f"{JSB}: dCD/dalpha of the polar at alpha_ref "
+    ds.add("CD_k", cd_k, "1", f"{P.jsb}: CDi factor {v['CDi']:g} (exactly recovered by the fit; no ground effect)")
+    ds.add("CL_mindrag", cl_md, "1", f"{P.jsb}: from the fit; negative because the CD0 table rises "
+           f"linearly with alpha > 0 ({cd0_table.value({cd0_table.vars[0][1]: 0.0}):.3f} at 0 to "
+           f"{cd0_table.value({cd0_table.vars[0][1]: 0.26}):.3f} at 0.26 rad); valid for alpha in "
+           f"[0, {cl_table.x[i_peak]:g}] rad only")
+    ds.add("CD_alpha", cd_a, "1/rad", f"{P.jsb}: dCD/dalpha of the polar at alpha_ref "
            f"(= (2 CD_k (CL_ref - CL_mindrag)) CL_alpha); {at_trim}")
     cd_de_direct = d_de["CD"] - 2.0 * cd_k * (ref["CL"] - cl_md) * d_de["CL"]
     ds.add("CD_de", cd_de_direct, "1/rad",
-           f"{JSB}: the DIRECT term of the polar CD = CD_0 + CD_k (CL - CL_mindrag)^2 + CD_de de, chosen so "
+           f"{P.jsb}: the DIRECT term of the polar CD = CD_0 + CD_k (CL - CL_mindrag)^2 + CD_de de, chosen so "
            f"that the polar reproduces JSBSim's total dCD/dde at constant alpha, {d_de['CD']:.5f} = CD_de + "
-           f"2 CD_k (CL_ref - CL_mindrag) CL_de. 737.xml's own direct term is CDde = 0.059 |de| "
+           f"2 CD_k (CL_ref - CL_mindrag) CL_de. {X}'s own direct term is CDde = {v['CDde']:g} |de| "
            f"(fcs/mag-elevator-pos-rad, slope taken at the trim de = {de0:+.5f} rad; it flips sign for de < 0); "
            f"the difference is the alpha-dependent CD0 table, which the polar folds into CL; {at_trim}")
     ds.add("CD_ds", 0.0, "1/rad", "assumption: direct (profile) drag term of the stabilizer neglected; its "
            "induced drag follows from the polar through CL_ds (total dCD/dds = 2 CD_k (CL_ref - CL_mindrag) CL_ds); "
-           "737.xml has no stabilizer")
-    ds.add("CD_u", d_u["CD"], "1", f"{JSB}: no Mach dependence below M 0.79; {at_trim}")
+           f"{X} has no stabilizer")
+    ds.add("CD_u", d_u["CD"], "1", f"{P.jsb}: no Mach dependence below M 0.79; {at_trim}")
 
     ds.add("Cm_0", ref["Cm"] - cm_a * alpha0 - d_de["Cm"] * de0, "1",
            f"linearisation intercept Cm_ref - Cm_alpha alpha_ref - Cm_de de_trim (so the linear model "
-           f"reproduces Cm_ref at trim). 737.xml's own Cm at alpha = 0, de = 0 about the CG is "
-           f"{cm_alpha0_true:.5f} (the drag acts at AERORP, 62 in above the CG, so Cm is not exactly "
+           f"reproduces Cm_ref at trim). {X}'s own Cm at alpha = 0, de = 0 about the CG is "
+           f"{cm_alpha0_true:.5f} (the drag acts at AERORP, {-air.r_rp[2] * 12:.0f} in above the CG, so Cm is not exactly "
            f"linear in alpha)")
     ds.add("Cm_alpha", cm_a, "1/rad",
-           f"{JSB}: Cmalpha = -0.6 about AERORP (625 in) plus the transfer of lift and drag from AERORP "
+           f"{P.jsb}: Cmalpha = {v['Cmalpha']:g} about AERORP ({rp[0]:g} in) plus the transfer of lift and drag from AERORP "
            f"(r = ({air.r_rp[0]:.4f}, 0, {air.r_rp[2]:.4f}) ft from the CG, body) to the trim CG; {at_trim}")
-    ds.add("Cm_alphadot", cm_adot, "1", f"{JSB}: Cmadot = -16.0 (per alphadot cbar/2V); {at_trim}")
-    ds.add("Cm_q", cm_q, "1", f"{JSB}: Cmq = -27.0 (per q cbar/2V); {at_trim}")
-    ds.add("Cm_de", d_de["Cm"], "1/rad", f"{JSB}: Cmde Mach table (-1.20 at M 0, -0.30 at M 2) at M {mach:.4f}, "
+    ds.add("Cm_alphadot", cm_adot, "1", f"{P.jsb}: Cmadot = {v['Cmadot']:.1f} (per alphadot cbar/2V); {at_trim}")
+    ds.add("Cm_q", cm_q, "1", f"{P.jsb}: Cmq = {v['Cmq']:.1f} (per q cbar/2V); {at_trim}")
+    ds.add("Cm_de", d_de["Cm"], "1/rad", f"{P.jsb}: Cmde Mach table ({cmde_table.y[0]:.2f} at M {cmde_table.x[0]:g}, "
+           f"{cmde_table.y[-1]:.2f} at M {cmde_table.x[-1]:g}) at M {mach:.4f}, "
            f"plus the transfer of CLde/CDde from AERORP; {at_trim}")
     ds.add("Cm_ds", -eta_at * v_h, "1/rad",
-           f"estimate (737.xml has no movable stabilizer): all-moving-tail incidence derivative "
+           f"estimate ({X} has no movable stabilizer): all-moving-tail incidence derivative "
            f"Cm_ih = -eta a_t V_H (ratio to JSBSim's Cm_de gives elevator effectiveness tau = "
            f"{d_de['Cm'] / (-eta_at * v_h):.2f}); {tail_src}")
-    ds.add("Cm_u", d_u["Cm"], "1", f"{JSB}: only the Mach dependence of Cmde times the trim elevator; {at_trim}")
+    ds.add("Cm_u", d_u["Cm"], "1", f"{P.jsb}: only the Mach dependence of Cmde times the trim elevator; {at_trim}")
 
     # lateral (body axes) -------------------------------------------------------------
     cy_b, cl_b, cn_b = d_beta["CY"], d_beta["Cl"], d_beta["Cn"]
-    ds.add("CY_beta", cy_b, "1/rad", f"{JSB}: CYb = -1 (wind axes) resolved into body axes (adds -CD_ref); "
+    ds.add("CY_beta", cy_b, "1/rad", f"{P.jsb}: CYb = {v['CYb']:g} (wind axes) resolved into body axes (adds -CD_ref); "
            f"{at_trim}")
-    ds.add("Cl_beta", cl_b, "1/rad", f"{JSB}: Clb = -0.09 about AERORP plus the rolling moment of the side "
+    ds.add("Cl_beta", cl_b, "1/rad", f"{P.jsb}: Clb = {v['Clb']:g} about AERORP plus the rolling moment of the side "
            f"force acting at AERORP, {-air.r_rp[2] * 12:.1f} in above the CG; {at_trim}")
-    ds.add("Cn_beta", cn_b, "1/rad", f"{JSB}: Cnb = 0.26 about AERORP plus the transfer of the side force "
+    ds.add("Cn_beta", cn_b, "1/rad", f"{P.jsb}: Cnb = {v['Cnb']:g} about AERORP plus the transfer of the side force "
            f"({air.r_rp[0] * 12:.2f} in ahead of the CG); {at_trim}")
     cl_p, cl_r, cn_r = d_p["Cl"], d_r["Cl"], d_r["Cn"]
     cl_dr, cn_dr = d_dr["Cl"], d_dr["Cn"]
-    ds.add("Cl_p", cl_p, "1", f"{JSB}: Clp = -0.4 (per p b/2V, body axes); {at_trim}")
-    ds.add("Cl_r", cl_r, "1", f"{JSB}: Clr = 0.09 (per r b/2V); {at_trim}")
-    ds.add("Cn_r", cn_r, "1", f"{JSB}: Cnr = -0.35 (per r b/2V); bare airframe: JSBSim's yaw damper "
+    ds.add("Cl_p", cl_p, "1", f"{P.jsb}: Clp = {v['Clp']:g} (per p b/2V, body axes); {at_trim}")
+    ds.add("Cl_r", cl_r, "1", f"{P.jsb}: Clr = {v['Clr']:g} (per r b/2V); {at_trim}")
+    ds.add("Cn_r", cn_r, "1", f"{P.jsb}: Cnr = {v['Cnr']:g} (per r b/2V); bare airframe: JSBSim's yaw damper "
            f"(rudder = r, M > 0.11) is a control law and is not included; {at_trim}")
-    ds.add("Cl_dr", cl_dr, "1/rad", f"{JSB}: Cldr = 0.01 (fcs/rudder-pos-rad); {at_trim}")
-    ds.add("Cn_dr", cn_dr, "1/rad", f"{JSB}: Cndr = -0.20 (fcs/rudder-pos-rad); {at_trim}")
+    ds.add("Cl_dr", cl_dr, "1/rad", f"{P.jsb}: Cldr = {v['Cldr']:g} (fcs/rudder-pos-rad); {at_trim}")
+    ds.add("Cn_dr", cn_dr, "1/rad", f"{P.jsb}: Cndr = {v['Cndr']:.2f} (fcs/rudder-pos-rad); {at_trim}")
 
     # Fin strip relations (Etkin & Reid ch. 5, Nelson ch. 3, USAF DATCOM 7.4): body axes,
     # fin side force per unit local sideslip CYb_v = -eta_v a_v S_v/S acting at
     # (-l_v, 0, -z_v) from the CG.  eta_v a_v implied by JSBSim's Cn_r (wing part neglected),
     # z_v implied by JSBSim's Cl_dr/Cn_dr ratio.
-    l_v = vt_arm
+    l_v = vt_arm if P.fin_arm_ft is None else ht_arm
+    if l_v <= 0.0:
+        raise RuntimeError(f"{X}: vtailarm {vt_arm} ft: the fin arm needs a profile fin_arm_ft")
+    fin_arm = (f"l_v = {X} vtailarm {vt_arm:g} ft" if P.fin_arm_ft is None
+               else f"l_v = {l_v:g} ft ({P.fin_arm_text})")
     eta_av = -cn_r / (2.0 * (vt_area / S) * (l_v / b) ** 2)
     cyb_v = -eta_av * vt_area / S
     z_v = l_v * cl_dr / (-cn_dr)
     fin_src = (f"fin strip relations in body axes (Etkin & Reid 3rd ed. ch. 5; Nelson 2nd ed. ch. 3; USAF "
                f"DATCOM sec. 7.4): fin CYbeta_v = -eta_v a_v S_v/S = {cyb_v:.4f} with eta_v a_v = "
-               f"{eta_av:.3f}/rad implied by JSBSim's Cnr = -0.35 (Cn_r = -2 eta_v a_v (S_v/S)(l_v/b)^2, wing "
-               f"part neglected), l_v = 737.xml vtailarm 44.5 ft, S_v = vtailarea 297 ft^2, fin height "
+               f"{eta_av:.3f}/rad implied by JSBSim's Cnr = {v['Cnr']:g} (Cn_r = -2 eta_v a_v (S_v/S)(l_v/b)^2, wing "
+               f"part neglected), {fin_arm}, S_v = vtailarea {vt_area:g} ft^2, fin height "
                f"z_v = l_v Cl_dr/(-Cn_dr) = {z_v:.2f} ft implied by JSBSim's rudder derivatives")
     ds.add("CY_p", 2.0 * cyb_v * z_v / b, "1",
-           f"estimate, absent from 737.xml: CY_p = 2 CYbeta_v z_v/b; {fin_src}")
+           f"estimate, absent from {X}: CY_p = 2 CYbeta_v z_v/b; {fin_src}")
     ds.add("CY_r", -2.0 * cyb_v * l_v / b, "1",
-           f"estimate, absent from 737.xml: CY_r = -2 CYbeta_v l_v/b; {fin_src}")
+           f"estimate, absent from {X}: CY_r = -2 CYbeta_v l_v/b; {fin_src}")
     cn_p_fin = -(l_v / b) * 2.0 * cyb_v * z_v / b
     cn_p_wing = -ref["CL"] / 8.0
     ds.add("Cn_p", cn_p_wing + cn_p_fin, "1",
-           f"estimate, absent from 737.xml: wing Cn_p = -CL_ref/8 (Nelson 2nd ed. ch. 3 / Etkin strip "
+           f"estimate, absent from {X}: wing Cn_p = -CL_ref/8 (Nelson 2nd ed. ch. 3 / Etkin strip "
            f"theory) = {cn_p_wing:.4f}, plus fin -(l_v/b) CY_p = {cn_p_fin:.4f}; the stability-to-body "
            f"rotation terms (sin alpha (Cl_p - Cn_r) ~ {math.sin(alpha0) * (cl_p - cn_r):.4f}) are below "
            f"the accuracy of the estimate and are not applied; {fin_src}")
     ds.add("CY_dr", -cn_dr * b / l_v, "1/rad",
-           f"estimate, absent from 737.xml: the rudder side force consistent with JSBSim's Cndr = -0.20 "
+           f"estimate, absent from {X}: the rudder side force consistent with JSBSim's Cndr = {v['Cndr']:.2f} "
            f"acting at the fin arm: CY_dr = -Cn_dr b/l_v (Nelson: CY_dr = (S_v/S) eta tau a_v, "
-           f"Cn_dr = -V_v eta tau a_v), l_v = vtailarm 44.5 ft")
+           f"Cn_dr = -V_v eta tau a_v), {fin_arm.replace(X + ' ', '')}")
 
     cl_da_total = d_da["Cl"]
     cl_da = AILERON_SHARE * cl_da_total
     cl_dsp = (1.0 - AILERON_SHARE) * cl_da_total / C_SPA
-    split_src = (f"737.xml has one roll control, Clda = 0.1 - 0.0335 M per rad of fcs/left-aileron-pos-rad "
+    clda0, clda_slope = clda_table.y[0], (clda_table.y[0] - clda_table.y[-1]) / (clda_table.x[-1] - clda_table.x[0])
+    split_src = (f"{X} has one roll control, Clda = {clda0:g} - {clda_slope:.4g} M per rad of fcs/left-aileron-pos-rad "
                  f"(= {cl_da_total:.5f} at M {mach:.4f}), and no roll spoilers. It is taken as the TOTAL roll "
-                 f"power of the B-737 wheel (ailerons + flight spoilers) and split {AILERON_SHARE:.0%} aileron / "
+                 f"power of the {P.aircraft} wheel (ailerons + flight spoilers) and split {AILERON_SHARE:.0%} aileron / "
                  f"{1 - AILERON_SHARE:.0%} spoiler, so that with the paper's eq (16) delta_sp = 1.73 delta_A "
                  f"the combined Cl_da + 1.73 Cl_dsp equals JSBSim's roll power (split: assumption)")
-    ds.add("Cl_da", cl_da, "1/rad", f"{JSB}: aileron share of the roll power; {split_src}")
+    ds.add("Cl_da", cl_da, "1/rad", f"{P.jsb}: aileron share of the roll power; {split_src}")
     ds.add("Cl_dsp", cl_dsp, "1/rad",
            f"per rad of (right-wing-up) spoiler deflection: spoiler share / 1.73; {split_src}")
     ds.add("CY_da", 0.0, "1/rad", "handbook: aileron side force negligible, taken as 0 (e.g. the Boeing 747-200 "
            "power-approach set of Roskam, Airplane Flight Dynamics and Automatic Flight Controls Part I, "
-           "Appendix B, lists CY_da = 0); absent from 737.xml")
-    ds.add("CY_dsp", 0.0, "1/rad", "handbook: spoiler side force negligible, taken as 0; absent from 737.xml")
+           f"Appendix B, lists CY_da = 0); absent from {X}")
+    ds.add("CY_dsp", 0.0, "1/rad", f"handbook: spoiler side force negligible, taken as 0; absent from {X}")
     ds.add("Cn_da", 2.0 * K_ADVERSE_YAW * ref["CL"] * cl_da, "1/rad",
-           f"estimate, absent from 737.xml: adverse yaw Cn_da = 2 K CL_ref Cl_da (Nelson 2nd ed. ch. 3, "
+           f"estimate, absent from {X}: adverse yaw Cn_da = 2 K CL_ref Cl_da (Nelson 2nd ed. ch. 3, "
            f"empirical factor K of his aileron-yaw chart, Fig. 3.12), K = {K_ADVERSE_YAW} ASSUMED for "
            f"aspect ratio {b * b / S:.2f} with outboard ailerons (the chart itself was not available here; "
            f"uncertainty +/-50 %), applied to the aileron share of the roll power only")
+    ds.add("spoiler_aileron_gearing", C_SPA, "1", P.gearing_text)
     ds.add("Cn_dsp", SPOILER_YAW_RATIO * cl_dsp, "1/rad",
            f"assumption: small proverse yaw of the roll spoiler (its profile drag outweighs the induced-drag "
-           f"reduction on the same wing), Cn_dsp = {SPOILER_YAW_RATIO} Cl_dsp; no B-737 figure found")
+           f"reduction on the same wing), Cn_dsp = {SPOILER_YAW_RATIO} Cl_dsp; no {P.aircraft} figure found")
 
     # propulsion -------------------------------------------------------------------------
-    eng_src2 = (f"JSBSim engine/CFM56.xml (milthrust 20,000 lbf, bleed 0.04, IdleThrust/MilThrust tables) "
-                f"through FGTurbine's thrust formula at M {mach:.4f}, density altitude 0, two engines; "
+    eng_xml = ET.parse(root / "engine" / f"{P.engine}.xml").getroot()
+    n_eng = len(thrusters)
+    eng_src2 = (f"JSBSim engine/{P.engine}.xml (milthrust {float(eng_xml.findtext('milthrust')):,.0f} lbf, "
+                f"bleed {float(eng_xml.findtext('bleed', '0')):g}, IdleThrust/MilThrust tables) "
+                f"through FGTurbine's thrust formula at M {mach:.4f}, density altitude 0, "
+                f"{ {2: 'two', 3: 'three', 4: 'four'}.get(n_eng, str(n_eng)) } engines; "
                 f"JSBSim's thrust = idle + (max - idle) * throttle^2")
     ds.add("thrust_max", t_max, "N", f"{eng_src2}; throttle 1")
     ds.add("thrust_idle", t_idle, "N", f"{eng_src2}; throttle 0")
-    ds.add("thrust_trim", t_trim, "N", f"JSBSim trim thrust, both engines (propulsion/engine[i]/thrust-lbs), "
+    ds.add("thrust_trim", t_trim, "N", f"JSBSim trim thrust, " + ("both engines" if n_eng == 2 else f"all {n_eng} engines")
+           + f" (propulsion/engine[i]/thrust-lbs), "
            f"throttle {thr_trim:.5f}")
     ds.add("engine_time_constant", 1.0 / PAPER_ENGINE_POLE, "s",
-           "paper eq (34): d(dT)/dt = -0.5 dT + 0.298 dth -> time constant 1/0.5 s")
-    ds.add("engine_gain", PAPER_ENGINE_GAIN_KLBF * 1000.0 * LBF, "N/(deg*s)",
-           "paper eq (34): 0.298 (1000 lbf per deg of throttle) per second, i.e. 0.298 * 4448.2216 N/(deg s); "
-           "the static gain is engine_gain * engine_time_constant")
-    ds.add("engine_static_gain", static_gain, "N/deg",
-           "paper eq (34) steady state: 0.298/0.5 = 0.596 klbf per deg of throttle")
+           "paper eq (34): d(dT)/dt = -0.5 dT + 0.298 dth -> time constant 1/0.5 s"
+           + ("" if P.name == "b737" else f" (the B-737's engine lag, assumed for the {P.aircraft}: no figure found)"))
+    if P.name == "b737":
+        ds.add("engine_gain", PAPER_ENGINE_GAIN_KLBF * 1000.0 * LBF, "N/(deg*s)",
+               "paper eq (34): 0.298 (1000 lbf per deg of throttle) per second, i.e. 0.298 * 4448.2216 N/(deg s); "
+               "the static gain is engine_gain * engine_time_constant")
+        ds.add("engine_static_gain", static_gain, "N/deg",
+               "paper eq (34) steady state: 0.298/0.5 = 0.596 klbf per deg of throttle")
+    else:
+        scaled = (f"derived: the paper's eq (34) engine is the B-737's (0.298 klbf/(deg s), 2 s); with the "
+                  f"B-737 data's lever travel, {THROTTLE_RANGE_737:g} deg, spanning this airframe's idle-to-max "
+                  f"thrust ({t_idle:.0f} to {t_max:.0f} N), the static gain is (thrust_max - thrust_idle)/"
+                  f"{THROTTLE_RANGE_737:g} deg")
+        ds.add("engine_gain", rate_gain, "N/(deg*s)", f"{scaled}; engine_gain = static gain / "
+               f"engine_time_constant")
+        ds.add("engine_static_gain", static_gain, "N/deg", scaled)
     ds.add("throttle_min_deg", 0.0, "deg", "throttle lever angle at idle, taken as the origin of the paper's "
            "delta-th (eq 34)")
     ds.add("throttle_max_deg", throttle_range_deg, "deg",
            f"derived: (thrust_max - thrust_idle) / engine_static_gain, i.e. the lever travel over which "
-           f"the paper's linear eq (34) gain spans JSBSim's idle-to-max thrust; no B-737 figure found")
+           f"the paper's linear eq (34) gain spans JSBSim's idle-to-max thrust; no {P.aircraft} figure found"
+           if P.name == "b737" else f"the B-737 data's lever travel (see engine_static_gain); no {P.aircraft} figure found")
     ds.add("throttle_deg_range", throttle_range_deg, "deg", "throttle_max_deg - throttle_min_deg (see there)")
 
     # limits and rates -------------------------------------------------------------------
-    ds.add("de_min", -0.3, "rad", f"{JSB}: <flight_control> 'Elevator Control' range -0.3 rad (trailing edge up)")
-    ds.add("de_max", 0.3, "rad", f"{JSB}: <flight_control> 'Elevator Control' range +0.3 rad (trailing edge down)")
-    ds.add("da_max", 0.35, "rad", f"{JSB}: <flight_control> 'Left/Right Aileron Control' range +/-0.35 rad")
-    ds.add("dr_max", 0.35, "rad", f"{JSB}: <flight_control> 'Rudder Control' range +/-0.35 rad")
-    ds.add("dsp_max", C_SPA * 0.35, "rad", "paper eq (16) delta_sp = 1.73 delta_A at da_max = 0.35 rad "
-           "(JSBSim); no separate B-737 spoiler limit used")
-    ds.add("ds_min", -8.5 * DEG, "rad",
-           "assumption: Boeing 737 FCOM (737NG, D6-27370, 9.20 Flight Controls) gives stabilizer trim in "
-           "units (manual trim -0.20 to 16.9 units; AMM task 27-41-00 travel 0 to 17 units); 1 unit taken as "
-           "1 deg and the 17 deg travel centred on ds_ref (placement unknown)")
+    de_lo, de_hi = control_range(top, "Elevator Control")
+    da_lo, da_hi = control_range(top, "Left Aileron Control")
+    dr_lo, dr_hi = control_range(top, "Rudder Control")
+    if da_lo != -da_hi or dr_lo != -dr_hi:
+        raise RuntimeError(f"{X}: aileron range ({da_lo}, {da_hi}) or rudder range ({dr_lo}, {dr_hi}) not symmetric")
+    ds.add("de_min", de_lo, "rad", f"{P.jsb}: <flight_control> 'Elevator Control' range {de_lo:g} rad (trailing edge up)")
+    ds.add("de_max", de_hi, "rad", f"{P.jsb}: <flight_control> 'Elevator Control' range {de_hi:+g} rad (trailing edge down)")
+    ds.add("da_max", da_hi, "rad", f"{P.jsb}: <flight_control> 'Left/Right Aileron Control' range +/-{da_hi:g} rad")
+    ds.add("dr_max", dr_hi, "rad", f"{P.jsb}: <flight_control> 'Rudder Control' range +/-{dr_hi:g} rad")
+    ds.add("dsp_max", C_SPA * da_hi, "rad", f"paper eq (16) delta_sp = 1.73 delta_A at da_max = {da_hi:g} rad "
+           f"(JSBSim); no separate {P.aircraft} spoiler limit used")
+    ds.add("ds_min", -8.5 * DEG, "rad", P.ds_text)
     ds.add("ds_max", 8.5 * DEG, "rad", "assumption: see ds_min")
-    rate_src = ("assumption (no B-737 actuator figure found; 737.xml has no actuators): typical hydraulic "
+    rate_src = (f"assumption (no {P.aircraft} actuator figure found; {X} has no actuators): typical hydraulic "
                 "transport-category surface rate")
     ds.add("de_rate_max", 40.0 * DEG, "rad/s", rate_src + ", 40 deg/s")
     ds.add("da_rate_max", 40.0 * DEG, "rad/s", rate_src + ", 40 deg/s")
     ds.add("dr_rate_max", 40.0 * DEG, "rad/s", rate_src + ", 40 deg/s")
-    ds.add("ds_rate_max", 0.4 * DEG, "rad/s",
-           "assumption: order of the B-737 electric stabilizer trim rate with flaps extended, 0.4 deg/s; "
-           "no citable Boeing figure found")
+    ds.add("ds_rate_max", 0.4 * DEG, "rad/s", P.ds_rate_text)
     ds.add("servo_time_constant", 0.05, "s",
            "assumption: the paper neglects the elevator lag (Sec. II.B); first-order servo with 20 rad/s "
            "bandwidth for the aileron and elevator position servos, the value Stevens & Lewis (Aircraft "
@@ -778,7 +970,7 @@ def derive():
            "(20.2 rad/s); it makes the actuator part of the integrated state so step refinement converges")
     ds.add("throttle_rate_max", 10.0, "deg/s",
            "assumption: autothrottle servo rate, 10 deg/s (about 6 s idle to max over throttle_max_deg); "
-           "no B-737 figure found")
+           f"no {P.aircraft} figure found")
 
     trim = {
         "alpha": fdm["aero/alpha-rad"],
@@ -787,9 +979,9 @@ def derive():
         "elevator": fdm["fcs/elevator-pos-rad"],
         "pitch_trim_cmd_norm": fdm["fcs/pitch-trim-cmd-norm"],
         "throttle": thr_trim,
-        "thrust_lbf": fdm["propulsion/engine[0]/thrust-lbs"] + fdm["propulsion/engine[1]/thrust-lbs"],
+        "thrust_lbf": sum(fdm[f"propulsion/engine[{i}]/thrust-lbs"] for i in range(n_eng)),
         "weight_lbf": fdm["inertia/weight-lbs"],
-        "fuel_lbf": sum(fdm[f"propulsion/tank[{i}]/contents-lbs"] for i in range(3)),
+        "fuel_lbf": sum(fdm[f"propulsion/tank[{i}]/contents-lbs"] for i in range(len(P.fuel_lbs))),
         "vtrue_mps": fdm["velocities/vt-fps"] * FT,
         "rho_kgm3": fdm["atmosphere/rho-slugs_ft3"] * SLUG_FT3,
         "h_sl_ft": fdm["position/h-sl-ft"],
@@ -804,17 +996,23 @@ def derive():
     # Independent check through JSBSim itself (after everything has been read from the
     # trimmed state): re-initialise at perturbed alpha and beta and read JSBSim's moments.
     xcheck = crosscheck_with_jsbsim(fdm, {"Cm_alpha": cm_a, "Cl_beta": cl_b, "Cn_beta": cn_b,
-                                          "CY_beta": cy_b})
-    tables = ground_effect_tables(xml_path)
-    ge_check = crosscheck_ground_effect(fdm, air, tables)
+                                          "CY_beta": cy_b}, v["Cmadot"])
+    ge_xml = root / "aircraft" / P.ground_effect_model / f"{P.ground_effect_model}.xml"
+    tables = ground_effect_tables(ge_xml, v["CDi"])
+    # the tables are the model's own only if they come from its XML: then JSBSim checks them
+    ge_check = crosscheck_ground_effect(fdm, air, tables) if ge_xml == xml_path else None
+    v_stall = stall_speed(air, P.weight_lbs)
+    if P.name != "b737" and abs(P.v_design - V_OVER_VS_737 * v_stall) > 0.01:
+        raise RuntimeError(f"design airspeed {P.v_design} m/s is not {V_OVER_VS_737} x the model's stall speed "
+                           f"{v_stall:.4f} m/s = {V_OVER_VS_737 * v_stall:.3f} m/s")
     info = dict(verification=verification, ground_effect_check=ge_check, polar_resid=polar_resid, eta_at=eta_at, v_h=v_h,
                 crosscheck=xcheck,
                 eta_av=eta_av, z_v=z_v, cl_da_total=cl_da_total, qbar_psf=qbar_psf, mach=mach,
-                r_rp=air.r_rp)
+                r_rp=air.r_rp, v_stall_mps=v_stall, v_over_v_stall=P.v_design / v_stall)
     return ds, trim, trim_units, tables, info
 
 
-def crosscheck_with_jsbsim(fdm, mine: dict, h: float = 1e-4) -> dict:
+def crosscheck_with_jsbsim(fdm, mine: dict, cmadot: float, h: float = 1e-4) -> dict:
     """Re-derive Cm_alpha, Cl_beta, Cn_beta, CY_beta with JSBSim's own model.
 
     run_ic() at alpha +/- h (resp. beta +/- h) evaluates JSBSim's aerodynamics at
@@ -828,7 +1026,7 @@ def crosscheck_with_jsbsim(fdm, mine: dict, h: float = 1e-4) -> dict:
 
     def coeffs():
         qs = fdm["aero/qbar-psf"] * S
-        cm_adot = -16.0 * fdm["aero/ci2vel"] * fdm["aero/alphadot-rad_sec"]  # 737.xml Cmadot
+        cm_adot = cmadot * fdm["aero/ci2vel"] * fdm["aero/alphadot-rad_sec"]  # the XML's Cmadot
         return dict(Cm=fdm["moments/m-aero-lbsft"] / (qs * c) - cm_adot,
                     Cl=fdm["moments/l-aero-lbsft"] / (qs * b),
                     Cn=fdm["moments/n-aero-lbsft"] / (qs * b),
@@ -856,8 +1054,14 @@ def crosscheck_with_jsbsim(fdm, mine: dict, h: float = 1e-4) -> dict:
     return {k: float(f"{v:.1e}") for k, v in diffs.items()}
 
 
-def ground_effect_tables(xml_path: Path) -> dict:
-    """JSBSim's ground-effect factors as read from 737.xml: name -> (h/b, factor, source)."""
+def ground_effect_tables(xml_path: Path, cdi: float) -> dict:
+    """JSBSim's ground-effect factors as read from the XML: name -> (h/b, factor, source).
+    xml_path may be another model's (the airframe's own XML has none): the source says so."""
+    model = xml_path.stem
+    jsb = f"JSBSim {jsbsim.__version__} aircraft/{model}/{model}.xml"
+    borrowed = "" if model == P.model else (
+        f" ({P.xml} has no ground-effect tables: the {model}'s, functions of h/b, taken for it "
+        f"(assumption; a wing's ground effect depends on h/b to first order))")
     aero = ET.parse(xml_path).getroot().find("aerodynamics")
     out = {}
     for f in aero.findall("function"):
@@ -869,13 +1073,13 @@ def ground_effect_tables(xml_path: Path) -> dict:
             raise RuntimeError(f"{name}: expected a 1-D table of aero/h_b-mac-ft, got {table.vars}")
         short = name.rsplit("/", 1)[1]
         use = {"kCLge": "multiplies the CLalpha table and dCLflap terms of the LIFT axis (not CLde)",
-               "kCDge": "multiplies the induced drag CDi = 0.043 CL^2 of the DRAG axis"}[short]
+               "kCDge": f"multiplies the induced drag CDi = {cdi:g} CL^2 of the DRAG axis"}[short]
         out[short] = (table.x, table.y,
-                      f"{JSB}: <function name='{name}'> ({f.findtext('description').strip()}), table of "
+                      f"{jsb}: <function name='{name}'> ({f.findtext('description').strip()}), table of "
                       f"aero/h_b-mac-ft = height of AERORP above the ground / wingspan; {use}; JSBSim "
-                      f"clamps the table at its ends; read by {SCRIPT}")
+                      f"clamps the table at its ends; read by {SCRIPT}{borrowed}")
     if set(out) != {n.rsplit("/", 1)[1] for n in GROUND_EFFECT_TABLES}:
-        raise RuntimeError(f"ground-effect tables missing from 737.xml: found {sorted(out)}")
+        raise RuntimeError(f"ground-effect tables missing from {model}.xml: found {sorted(out)}")
     return out
 
 
@@ -933,7 +1137,7 @@ def _ixz_integral(xml_path: Path, fdm) -> float:
     mb = top.find("mass_balance")
     if mb.get("negated_crossproduct_inertia", "true") != "true":
         raise NotImplementedError
-    ixz_elem = float(mb.find("ixz").text)       # tensor element = -integral
+    ixz_elem = float(mb.findtext("ixz", "0"))   # tensor element = -integral (JSBSim: 0 if absent)
     empty_w = float(mb.find("emptywt").text)
     cg_e = tuple(float(mb.find("location").find(k).text) for k in "xyz")
     cg = (fdm["inertia/cg-x-in"], fdm["inertia/cg-y-in"], fdm["inertia/cg-z-in"])
@@ -963,18 +1167,13 @@ def _str(s: str) -> str:
     return json.dumps(s, ensure_ascii=False)
 
 
-META_DESCRIPTION = (
-    "NASA TCV B-737 steep-approach autoland: aircraft data set at the design point (landing flaps, gear "
-    "down, 61.73 m/s true airspeed, -6 deg flight path, ISA sea level), derived from JSBSim's public 737 "
-    "model with handbook estimates for the derivatives that model lacks. Every figure carries its source.")
-
-META_DERIVATION = (
-    "tools/derive_b737_from_jsbsim.py trims JSBSim's 737 (flaps full, gear down, 90,000 lb) at the design "
-    "point, re-evaluates the <aerodynamics> functions of 737.xml in Python (checked against JSBSim's own "
-    "force and moment outputs), transfers the moments from the aerodynamic reference point to the trim CG "
-    "as JSBSim does, and takes central differences. Derivatives absent from 737.xml are handbook estimates "
-    "(see each source and docs/b737-data.md). No published NASA/Boeing B-737 derivative set could be read "
-    "(NASA/CR-2004-213021, B-737 Linear Autoland Simulink Model, was found but its tables were not accessible).")
+def meta_derivation() -> str:
+    return (f"tools/derive_b737_from_jsbsim.py trims JSBSim's {P.model} (flaps full, gear down, "
+            f"{P.weight_lbs:,.0f} lb) at the design "
+            f"point, re-evaluates the <aerodynamics> functions of {P.xml} in Python (checked against JSBSim's own "
+            "force and moment outputs), transfers the moments from the aerodynamic reference point to the trim CG "
+            f"as JSBSim does, and takes central differences. Derivatives absent from {P.xml} are handbook estimates "
+            f"(see each source and {P.doc}). " + P.derivation_tail)
 
 META_CONVENTIONS = (
     "SI units, angles in rad. Longitudinal coefficients CL, CD in stability (= wind at beta 0) axes, Cm "
@@ -991,7 +1190,7 @@ META_CONVENTIONS = (
 
 ORDER = [
     # mass and inertia
-    "mass", "Ixx", "Iyy", "Izz", "Ixz",
+    "mass", "mass_min", "mass_max", "Ixx", "Iyy", "Izz", "Ixz",
     # geometry
     "S", "b", "cbar", "x_main_gear", "y_main_gear", "z_main_gear", "x_nose_gear", "z_nose_gear",
     "x_accel", "y_accel", "z_accel", "x_thrust", "z_thrust", "thrust_angle", "x_tail_arm",
@@ -1004,7 +1203,7 @@ ORDER = [
     # lateral
     "CY_beta", "CY_p", "CY_r", "CY_da", "CY_dsp", "CY_dr",
     "Cl_beta", "Cl_p", "Cl_r", "Cl_da", "Cl_dsp", "Cl_dr",
-    "Cn_beta", "Cn_p", "Cn_r", "Cn_da", "Cn_dsp", "Cn_dr",
+    "Cn_beta", "Cn_p", "Cn_r", "Cn_da", "Cn_dsp", "Cn_dr", "spoiler_aileron_gearing",
     # propulsion
     "thrust_max", "thrust_idle", "thrust_trim", "engine_time_constant", "engine_gain",
     "engine_static_gain", "throttle_min_deg", "throttle_max_deg", "throttle_deg_range",
@@ -1012,6 +1211,9 @@ ORDER = [
     "da_max", "da_rate_max", "dsp_max", "dr_max", "dr_rate_max", "de_min", "de_max", "de_rate_max",
     "ds_min", "ds_max", "ds_rate_max", "throttle_rate_max", "servo_time_constant",
 ]
+
+#: written with every digit: FMU parameter limits that must not move by a rounding
+EXACT = ("mass_min", "mass_max")
 
 SECTIONS = {"mass": "Mass and inertia (body axes, about the trim CG)",
             "S": "Geometry (positions in body axes from the trim CG: x forward, y right, z down)",
@@ -1024,25 +1226,28 @@ SECTIONS = {"mass": "Mass and inertia (body axes, about the trim CG)",
 def to_toml(ds: DataSet, trim: dict, trim_units: dict, tables: dict) -> str:
     if set(ORDER) != set(ds.entries):
         raise RuntimeError(f"ORDER mismatch: {set(ORDER) ^ set(ds.entries)}")
-    out = ["# B-737 (NASA TCV) landing-configuration data set for steepland.",
-           f"# Generated by {SCRIPT} --write with {JSB}. Do not edit by hand:",
-           "# change the script and regenerate. See docs/b737-data.md.",
+    write = "--write" if P.name == "b737" else f"--aircraft {P.name} --write"
+    out = [f"# {P.header}",
+           f"# Generated by {SCRIPT} {write} with {P.jsb}. Do not edit by hand:",
+           f"# change the script and regenerate. See {P.doc}.",
            "",
            "[meta]",
-           f"description = {_str(META_DESCRIPTION)}",
-           f"design_airspeed_mps = {_num(V_DESIGN)}",
+           f"name = {_str(P.name)}",
+           f"aircraft = {_str(P.aircraft)}",
+           f"description = {_str(P.description)}",
+           f"design_airspeed_mps = {_num(P.v_design)}",
            f"design_gamma_rad = {repr(GAMMA_DEG * DEG)}",
            f"design_rho_kgm3 = {_num(RHO_DESIGN)}",
            f"flaps = {_str('landing flaps, full (JSBSim fcs/flap-pos-norm = 1)')}",
            f"gear = {_str('down (JSBSim gear/gear-pos-norm = 1)')}",
-           f"derivation = {_str(META_DERIVATION)}",
+           f"derivation = {_str(meta_derivation())}",
            f"conventions = {_str(META_CONVENTIONS)}",
            ""]
     for name in ORDER:
         if name in SECTIONS:
             out.append(f"# --- {SECTIONS[name]} ---")
         value, unit, source = ds.entries[name]
-        out += [f"[{name}]", f"value = {_num(value)}", f"unit = {_str(unit)}",
+        out += [f"[{name}]", f"value = {repr(value) if name in EXACT else _num(value)}", f"unit = {_str(unit)}",
                 f"source = {_str(source)}", ""]
     out.append("# --- Ground effect: factors on lift and induced drag vs h/b (JSBSim's tables) ---")
     for short, (xs, ys, source) in tables.items():
@@ -1053,17 +1258,23 @@ def to_toml(ds: DataSet, trim: dict, trim_units: dict, tables: dict) -> str:
     out.append("[jsbsim_trim]")
     for k, v in trim.items():
         out.append(f"{k} = {_num(v)}")
-    out.append(f"source = {_str(f'{SCRIPT}: JSBSim {jsbsim.__version__} 737 full trim (simulation/do_simple_trim = 1), flaps full, gear down, 61.73 m/s TAS, gamma -6 deg, ISA sea level, terrain 500 ft below')}")
+    out.append(f"source = {_str(f'{SCRIPT}: JSBSim {jsbsim.__version__} {P.model} full trim (simulation/do_simple_trim = 1), flaps full, gear down, {P.v_design_text} TAS, gamma {GAMMA_DEG:g} deg, ISA sea level, terrain 500 ft below')}")
     out.append("units = { " + ", ".join(f"{k} = {_str(u)}" for k, u in trim_units.items()) + " }")
     out.append("")
     return "\n".join(out)
 
 
 def main(argv=None):
+    global P
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--write", nargs="?", const=str(DEFAULT_OUT), default=None, metavar="PATH",
-                    help=f"write the TOML file (default {DEFAULT_OUT.relative_to(REPO)})")
+    ap.add_argument("--aircraft", choices=sorted(PROFILES), default="b737",
+                    help="which JSBSim airframe to derive (default b737)")
+    ap.add_argument("--write", nargs="?", const="", default=None, metavar="PATH",
+                    help="write the TOML file (default steepland/data/<aircraft>_landing.toml)")
     args = ap.parse_args(argv)
+    P = PROFILES[args.aircraft]
+    if args.write == "":
+        args.write = str(REPO / "steepland" / "data" / f"{P.name}_landing.toml")
     # JSBSim's C++ banner goes to file descriptor 1: send it to stderr so that
     # stdout carries only the TOML text.
     sys.stdout.flush()
