@@ -92,6 +92,11 @@ def _cmd_aircraft(args) -> int:
     return aircraft_main(args)
 
 
+def _cmd_handover(args) -> int:
+    from .handover import handover_main
+    return handover_main(args)
+
+
 def _cmd_design(args) -> int:
     from .design import main as design_main
     return design_main(args)
@@ -151,6 +156,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("aircraft", help="list the aircraft data sets (name first, one per line)")
     p.set_defaults(func=_cmd_aircraft)
+
+    p = sub.add_parser("handover", help="write the autopilot FMU for a partner, with its hand-over notes, "
+                                        "the sensor FMU, cross-check files and an fmpy example")
+    p.add_argument("dest", help="output folder")
+    p.add_argument("--aircraft", default="b737", help="aircraft data set or data file the autopilot is for")
+    p.set_defaults(func=_cmd_handover)
 
     p = sub.add_parser("design", help="design the autopilot's filters and control law (writes its gains)")
     p.add_argument("--config", help="design configuration (default: steepland/data/autopilot_design.toml)")

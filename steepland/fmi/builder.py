@@ -235,11 +235,12 @@ def _load_class(dotted: str):
 
 
 def build_fmu(slave_path: str, dest_dir: Path, cache_dir: Path | None = None,
-              data: dict[str, bytes] | None = None) -> Path:
+              data: dict[str, bytes] | None = None, documentation: dict[str, bytes] | None = None) -> Path:
     """Build one FMU from 'package.module:Class' into dest_dir; return the .fmu path.
     `data` (file name -> bytes) replaces the class's resource_files in resources/data/
     (another aircraft's data set or gains); the model description is written by an
-    instance that reads the files the FMU ships."""
+    instance that reads the files the FMU ships. `documentation` (file name -> bytes) adds
+    files to documentation/ beside the package's README.md."""
     cls = _load_class(slave_path)
     package = cls.__module__.split(".")[0]
     vpkg = f"{package}_fmu"
@@ -268,6 +269,8 @@ def build_fmu(slave_path: str, dest_dir: Path, cache_dir: Path | None = None,
     readme = Path(importlib.util.find_spec(package).submodule_search_locations[0]) / "README.md"
     if readme.exists():
         files["documentation/README.md"] = readme.read_bytes()
+    for fname, content in (documentation or {}).items():
+        files[f"documentation/{fname}"] = content
 
     bins = _pythonfmu_binaries()
     files[f"binaries/linux64/{ident}.so"] = compile_shim(cache_dir).read_bytes()
