@@ -37,8 +37,6 @@ import importlib
 import inspect
 import math
 import statistics
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -48,7 +46,8 @@ from steepland_aircraft.fmu import INPUTS
 from steepland_aircraft.model import Air, Commands
 from steepland_aircraft.trim import trim
 
-REPO = Path(__file__).resolve().parents[1]
+from revision import package_at
+
 
 GAMMA6 = math.radians(-6.0)
 START = {"x0_rwy": -3000.0, "height0": 300.0, "airspeed0": 61.73, "gamma0": GAMMA6}
@@ -104,17 +103,7 @@ def package(name: str):
 
 def baseline_package(rev: str) -> str:
     """fmus/aircraft at git revision `rev`, importable as steepland_aircraft_baseline."""
-    tmp = Path(tempfile.mkdtemp(prefix="steepland-baseline-")) / "steepland_aircraft_baseline"
-    tmp.mkdir()
-    names = subprocess.run(["git", "ls-tree", "--name-only", rev, "fmus/aircraft/"], cwd=REPO,
-                           check=True, capture_output=True, text=True).stdout.split()
-    for path in names:
-        if path.endswith(".py"):
-            src = subprocess.run(["git", "show", f"{rev}:{path}"], cwd=REPO, check=True,
-                                 capture_output=True, text=True).stdout
-            (tmp / Path(path).name).write_text(src)
-    sys.path.insert(0, str(tmp.parent))
-    return tmp.name
+    return package_at(rev, "fmus/aircraft", "steepland_aircraft_baseline")
 
 
 def in_process_cases(calls: int, pkg: str = "steepland_aircraft"):
@@ -154,7 +143,7 @@ def in_process_cases(calls: int, pkg: str = "steepland_aircraft"):
     n_steps = min(calls, N_PLAN)
 
     def fresh(state=s0):
-        return Vehicle(Aircraft(Airframe(data, *extra)), list(state), 0.0, 2)
+        return Vehicle(Aircraft(Airframe(data, *extra)), list(state), 0.0)  # its default sub-steps, as the FMU
 
     def step(v):
         for i in range(n_steps):
@@ -172,7 +161,7 @@ def in_process_cases(calls: int, pkg: str = "steepland_aircraft"):
             v.step(0.05, c, a)
             v.outputs(a, c)
 
-    cases.append(("Vehicle.step (0.05 s, 2 sub-steps)", step, n_steps, fresh))
+    cases.append(("Vehicle.step (0.05 s, default sub-steps)", step, n_steps, fresh))
     cases.append(("Vehicle.outputs", outputs, n_steps, fresh))
     cases.append(("Vehicle.step + outputs", step_outputs, n_steps, fresh))
 
@@ -330,6 +319,7 @@ def fmpy_cases(in_values, n_steps: int, pkg: str = "steepland_aircraft"):
         for i in range(n_steps):
             if i % 10 == 0 and s.bench_start is not None:
                 s.setFMUstate(s.bench_start)
+                t = 0.0  # the saved state's time: the FMU refuses a step that skips time
             s.setReal(in_vrs, in_values[i])
             t0 = _now()
             s.doStep(t, 0.05)

@@ -24,7 +24,7 @@ from steepland.aircraft_data import load_tables as load_aircraft_tables
 from steepland_aircraft import dispersion
 from steepland_aircraft.ground_effect import NOMINAL_SCALE
 from steepland_aircraft.model import Air, Commands
-from steepland_aircraft.vehicle import Vehicle
+from steepland_aircraft.vehicle import SUBSTEPS, Vehicle
 from steepland_autopilot.autopilot import FLAG_NAMES, MEAS_NAMES, Autopilot, load_gains
 from steepland_mls_sensors.sensors import INPUT_NAMES as SENSOR_INPUTS
 from steepland_mls_sensors.sensors import OUTPUT_NAMES as SENSOR_OUTPUTS
@@ -184,7 +184,7 @@ def fly(scn: Scenario | None = None, gains: dict | None = None, stop_at_touchdow
     wx, wy, wz, _, _, _ = wind.runway(h0)
     air = Air(wx, wy, wz, turb.u, turb.v, turb.w, turb.p, turb.q, turb.r)
     veh = Vehicle.trimmed(data, scn.airspeed, 0.0, init["psi0"], (init["x0"], init["y0"], -h0), air,
-                          2, 1.225, load_aircraft_tables(), ground_effect)
+                          SUBSTEPS, 1.225, load_aircraft_tables(), ground_effect)
     out = veh.outputs(air, Commands())
     sp = dict(scn.sensor_params)
     sp.setdefault("seed", scn.sensor_seed)

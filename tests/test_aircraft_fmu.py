@@ -199,7 +199,7 @@ def test_the_fmu_publishes_what_the_vehicle_reports_bit_for_bit():
     for name, value in {**START, "height0": 40.0, "x0_rwy": -400.0}.items():  # in ground effect
         fm.set_real([fm._by_name[name].vr], [value])
     fm.exit_initialization_mode()
-    veh = Vehicle(fm.vehicle.aircraft, list(fm.vehicle.state), 0.0, 2)
+    veh = Vehicle(fm.vehicle.aircraft, list(fm.vehicle.state), 0.0, fm.vehicle.substeps)
     in_vrs = [fm._by_name[name].vr for name, *_ in INPUTS]
     for k in range(60):
         held = 20 <= k < 30

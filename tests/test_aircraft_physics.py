@@ -18,7 +18,7 @@ DATA = load()
 GAMMA6 = math.radians(-6.0)
 
 
-def fly(seconds, cmd_of_t=lambda t: Commands(), air=Air(), substeps=2, trim_air=None,
+def fly(seconds, cmd_of_t=lambda t: Commands(), air=Air(), substeps=1, trim_air=None,
         airspeed=61.73, gamma=GAMMA6):
     veh = Vehicle.trimmed(DATA, airspeed, gamma, 0.0, (-3000.0, 0.0, -400.0),
                           trim_air or Air(), substeps)
@@ -115,13 +115,51 @@ def test_rk4_within_1e4_of_a_100_times_finer_reference():
                         elevator=-0.02 if 8 <= t < 12 else 0.0,
                         rudder_rate=0.02 if 13 <= t < 15 else -0.02 if 15 <= t < 17 else 0.0,
                         throttle_rate=0.05 if 18 <= t < 20 else 0.0)
-    coarse, _ = fly(30.0, cmd)  # the FMU's default: 2 RK4 sub-steps of 25 ms
+    coarse, _ = fly(30.0, cmd)  # the FMU's default: one RK4 step of 50 ms
     fine, _ = fly(30.0, cmd, substeps=200)
     for name in ("phi", "theta", "psi", "p_body", "q_body", "r_body", "airspeed_true", "x_rwy",
                  "y_rwy", "height_cg"):
         scale = np.max(np.abs(fine[name]))
         err = np.max(np.abs(coarse[name] - fine[name]))
-        assert err <= 1e-4 * scale, (name, err, scale)
+        # measured 3.0e-6 (p_body); sampling the actuators at h/2 instead of the exact
+        # quadrature (model._servo_step) gave 1.3e-4 with one step and 1.1e-5 with two
+        assert err <= 1e-5 * scale, (name, err, scale)
+
+
+@pytest.mark.parametrize("pos,cmd,h,curved", [
+    (0.0, 0.01, 0.05, True),      # exponential only
+    (0.0, 0.05, 0.05, True),      # rate limit for 22 ms, then the exponential
+    (0.0, 0.30, 0.05, False),     # rate limit the whole step (straight)
+    (0.02, 0.021, 0.0005, False),  # a short step (200 sub-steps): nearly straight
+])
+def test_servo_middle_stage_integrates_the_servo_exactly(pos, cmd, h, curved):
+    """RK4's weights (1, 4, 1)/6 with the middle stage value of _servo_step give the
+    integral of the servo's exact trajectory (a fine midpoint sum of _servo)."""
+    from steepland_aircraft.model import _servo, _servo_step
+    rate, tau = DATA["da_rate_max"], DATA["servo_time_constant"]
+    mid, end = _servo_step(pos, cmd, rate, tau, h)
+    assert end == _servo(pos, cmd, rate, tau, h)
+    n = 20000
+    exact = sum(_servo(pos, cmd, rate, tau, (i + 0.5) * h / n) for i in range(n)) * h / n
+    simpson = h / 6.0 * (pos + 4.0 * mid + end)
+    assert simpson == pytest.approx(exact, rel=1e-8, abs=1e-14)
+    # where the trajectory curves, the sample at h/2 errs (measured 5.8e-4 of the integral
+    # of the motion for the exponential): the reason for the exact value
+    sampled = h / 6.0 * (pos + 4.0 * _servo(pos, cmd, rate, tau, h / 2) + end)
+    assert (abs(sampled - exact) > 1e-4 * abs(exact - pos * h)) == curved
+
+
+@pytest.mark.parametrize("pos,rate", [(0.3, 0.02), (0.349, 0.04), (0.35, 0.05), (-0.34, -0.5), (0.1, 0.0)])
+def test_ramp_middle_stage_integrates_to_the_stop_exactly(pos, rate):
+    """An integrating actuator that reaches its stop inside the step: Simpson's rule with
+    _ramp_step's middle value equals the integral of the clipped ramp."""
+    from steepland_aircraft.model import _ramp_step
+    lo, hi, h = -0.35, 0.35, 0.05
+    mid, end = _ramp_step(pos, rate, lo, hi, h, 0.5 * h)
+    assert end == min(max(pos + rate * h, lo), hi)
+    n = 20000
+    exact = sum(min(max(pos + rate * (i + 0.5) * h / n, lo), hi) for i in range(n)) * h / n
+    assert h / 6.0 * (pos + 4.0 * mid + end) == pytest.approx(exact, rel=1e-8, abs=1e-14)
 
 
 def test_aileron_step_roll_rate_matches_the_linear_model():

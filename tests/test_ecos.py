@@ -61,7 +61,9 @@ def test_ecos_and_our_master_agree(system, tmp_path, scenario):
         o = np.asarray(ours[key][1:], dtype=float)
         if key.startswith("autopilot."):
             e, o = e[1::2], o[1::2]  # its own 0.1 s communication points
-            scale = np.maximum(np.abs(e), np.abs(o))
+            # (relative to the signal's largest value: a value crossing zero may differ by an ulp
+            # of the values it was computed from)
+            scale = max(float(np.max(np.abs(e))), float(np.max(np.abs(o))))
             assert np.all(np.abs(e - o) <= 1e-12 * scale + 1e-300), (key, float(np.max(np.abs(e - o))))
         else:
             assert np.array_equal(e, o), (key, float(np.max(np.abs(e - o))))

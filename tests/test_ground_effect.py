@@ -11,7 +11,7 @@ import pytest
 from steepland.aircraft_data import load, load_tables
 from steepland_aircraft.ground_effect import GroundEffect
 from steepland_aircraft.model import Air, Aircraft, Airframe, Commands, N_STATE, THETA, U, W, Z
-from steepland_aircraft.vehicle import Vehicle
+from steepland_aircraft.vehicle import SUBSTEPS, Vehicle
 
 TABLES = load_tables()
 # the alpha-dot terms would mix the lift and moment balance into the coefficients: left out here
@@ -110,7 +110,7 @@ def test_the_scale_is_range_checked():
 def _descend(scale: float, gamma_deg: float = -3.0, height: float = 40.0):
     """Trimmed at gamma out of ground effect, then hands-off (controls fixed) to touchdown."""
     data = load()
-    veh = Vehicle.trimmed(data, 61.73, math.radians(gamma_deg), 0.0, (0.0, 0.0, -height), None, 2,
+    veh = Vehicle.trimmed(data, 61.73, math.radians(gamma_deg), 0.0, (0.0, 0.0, -height), None, SUBSTEPS,
                           1.225, TABLES, scale)
     assert veh.trim_point.residual < 1e-9
     cmd, air = Commands(elevator=veh.trim_point.elevator), Air()

@@ -15,7 +15,7 @@ from . import dispersion
 from .ground_effect import NOMINAL_SCALE
 from .model import THETA, Air, _air_tuple
 from .trim import TrimError
-from .vehicle import OUTPUT_NAMES, Vehicle
+from .vehicle import OUTPUT_NAMES, SUBSTEPS, Vehicle
 
 DATA_FILE = "b737_landing.toml"
 
@@ -126,7 +126,8 @@ class AircraftFMU(Fmi2Slave):
         nominal = dispersion.nominal(self._data)
         for name, unit, desc, (lo, hi), _ in dispersion.PARAMETERS:
             self.real(name, "parameter", unit, desc, nominal[name], min=lo, max=hi)
-        self.integer("substeps", "parameter", "RK4 sub-steps per communication step", 2, min=1, max=100)
+        self.integer("substeps", "parameter", "RK4 sub-steps per communication step", SUBSTEPS,
+                     min=1, max=100)
         self.boolean("touchdown", "output", "a main gear has touched the runway (latched)")
         for name, unit, desc in OUTPUTS:
             self.real(name, "output", unit, desc)

@@ -447,18 +447,14 @@ class Aircraft:
         da_c, de_c, dr, ds, dth = cc
         x, y, z, u, v, w, phi, theta, psi, p, q, r, thrust, ail, elev, rud, stab, thr = s
         hh = 0.5 * h
-        # the exact actuator positions at the half step (1) and at the end (2)
-        ail1, ail2 = _servo2(ail, da_c, da_rate, tau, hh, h)
-        elev1, elev2 = _servo2(elev, de_c, de_rate, tau, hh, h)
-        rud1, rud2 = rud + dr * hh, rud + dr * h
-        rud1 = dr_lo if rud1 < dr_lo else dr_hi if rud1 > dr_hi else rud1
-        rud2 = dr_lo if rud2 < dr_lo else dr_hi if rud2 > dr_hi else rud2
-        stab1, stab2 = stab + ds * hh, stab + ds * h
-        stab1 = ds_lo if stab1 < ds_lo else ds_hi if stab1 > ds_hi else stab1
-        stab2 = ds_lo if stab2 < ds_lo else ds_hi if stab2 > ds_hi else stab2
-        thr1, thr2 = thr + dth * hh, thr + dth * h
-        thr1 = th_lo if thr1 < th_lo else th_hi if thr1 > th_hi else thr1
-        thr2 = th_lo if thr2 < th_lo else th_hi if thr2 > th_hi else thr2
+        # the actuators at the two middle stages (1) and their exact positions at the end (2);
+        # the middle value is the one with which RK4's weights (1, 4, 1)/6 integrate the
+        # actuator's exact trajectory over the step exactly (_servo_step, _ramp_step)
+        ail1, ail2 = _servo_step(ail, da_c, da_rate, tau, h)
+        elev1, elev2 = _servo_step(elev, de_c, de_rate, tau, h)
+        rud1, rud2 = _ramp_step(rud, dr, dr_lo, dr_hi, h, hh)
+        stab1, stab2 = _ramp_step(stab, ds, ds_lo, ds_hi, h, hh)
+        thr1, thr2 = _ramp_step(thr, dth, th_lo, th_hi, h, hh)
 
         if k1 is None:
             k1 = eom(s, a)
@@ -501,29 +497,71 @@ def _cmd_tuple(cmd: Commands) -> tuple:
 
 
 _NO_RATES = (0.0, 0.0, 0.0, 0.0, 0.0)
-_exp, _copysign = math.exp, math.copysign
+_exp, _expm1, _copysign = math.exp, math.expm1, math.copysign
 
 
 def _servo(pos: float, cmd: float, rate: float, tau: float, t: float) -> float:
-    """Position of a first-order servo (time constant tau) with a rate limit."""
-    return _servo2(pos, cmd, rate, tau, t, t)[0]
+    """Position of a first-order servo (time constant tau) with a rate limit: it ramps at
+    the limit until the error is rate * tau, then closes exponentially."""
+    err = cmd - pos
+    if err == 0.0:
+        return cmd - err
+    mag = abs(err)
+    if mag > rate * tau:
+        t_ramp = (mag - rate * tau) / rate
+        if t <= t_ramp:
+            return pos + _copysign(rate * t, err)
+        return cmd - _copysign(rate * tau, err) * _exp(-(t - t_ramp) / tau)
+    return cmd - err * _exp(-t / tau)
 
 
-def _servo2(pos: float, cmd: float, rate: float, tau: float, t1: float, t2: float):
-    """(_servo(pos, cmd, rate, tau, t1), _servo(..., t2)) with the same operations, the
-    error and the ramp worked out once. At rest on the command (err = +-0) the
-    exponential is skipped: cmd - err * e is then cmd - err, the same bits."""
+# Why the middle stages do not take the actuator position at h/2. An actuator enters the
+# equations as an input u(t) known in closed form over the step, and RK4 integrates it with
+# Simpson's weights: h/6 (u(0) + 4 u_mid + u(h)). With u_mid = u(h/2) that quadrature errs on
+# a curved or kinked trajectory, and the servo's is both (its time constant is one 20 Hz step:
+# Simpson's error on e^-t over [0, 1] is 3.4e-4 of the integral). That error was the largest
+# part of the integrator's (p_body after an aileron reversal). With u_mid = (6/h I - u(0) -
+# u(h)) / 4, I the exact integral of u over the step, the quadrature of the input is exact; for
+# a smooth input the two choices differ by O(h^4), so the method stays fourth order.
+
+def _servo_step(pos: float, cmd: float, rate: float, tau: float, h: float):
+    """(u_mid, u(h)) of the servo of _servo over a step h (see above). At rest on the command
+    (err = +-0) both are cmd - err, the position, unchanged."""
     err = cmd - pos
     if err == 0.0:
         return cmd - err, cmd - err
     mag = abs(err)
     if mag > rate * tau:
         t_ramp = (mag - rate * tau) / rate
-        return ((pos + _copysign(rate * t1, err) if t1 <= t_ramp else
-                 cmd - _copysign(rate * tau, err) * _exp(-(t1 - t_ramp) / tau)),
-                (pos + _copysign(rate * t2, err) if t2 <= t_ramp else
-                 cmd - _copysign(rate * tau, err) * _exp(-(t2 - t_ramp) / tau)))
-    return cmd - err * _exp(-t1 / tau), cmd - err * _exp(-t2 / tau)
+        if h <= t_ramp:  # a straight ramp the whole step: the midpoint is exact
+            return pos + _copysign(rate * (0.5 * h), err), pos + _copysign(rate * h, err)
+        # the ramp to t_ramp, then the exponential from cmd -+ rate tau
+        e_tau = _copysign(rate * tau, err)
+        decay = _exp(-(h - t_ramp) / tau)
+        end = cmd - e_tau * decay
+        integral = (t_ramp * (pos + _copysign(0.5 * rate * t_ramp, err))
+                    + cmd * (h - t_ramp) - e_tau * tau * (1.0 - decay))
+        return (6.0 * integral / h - pos - end) * 0.25, end
+    # the exponential alone: u = cmd - err e^(-t/tau), so u_mid = cmd - err m
+    x = h / tau
+    decay = _exp(-x)
+    m = (-6.0 * _expm1(-x) / x - 1.0 - decay) * 0.25
+    return cmd - err * m, cmd - err * decay
+
+
+def _ramp_step(pos: float, rate: float, lo: float, hi: float, h: float, hh: float):
+    """(u_mid, u(h)) of an integrating actuator at `rate` (clipped already) over a step h
+    (hh = h/2) that stops at lo and hi (see above _servo_step). Without a stop inside the
+    step the trajectory is straight and u_mid is the clipped position at h/2."""
+    end = pos + rate * h
+    if lo <= end <= hi:
+        return pos + rate * hh, end
+    stop = lo if end < lo else hi
+    t_stop = (stop - pos) / rate if rate != 0.0 else 0.0
+    if t_stop <= 0.0:  # at the stop already (pushing into it)
+        return stop, stop
+    integral = t_stop * (pos + 0.5 * rate * t_stop) + stop * (h - t_stop)
+    return (6.0 * integral / h - pos - stop) * 0.25, stop
 
 
 def _ramp(pos: float, rate_cmd: float, rate: float, lo: float, hi: float, t: float) -> float:

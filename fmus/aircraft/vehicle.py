@@ -16,6 +16,11 @@ from .trim import Trim, trim
 
 _atan2, _hypot = math.atan2, math.hypot
 
+#: RK4 steps per communication step by default (the FMU parameter substeps). One is enough:
+#: with the actuators' exact quadrature (model._servo_step) its error is 3.0e-6 of a signal's
+#: range against a 200-step reference (docs/aircraft.md, Integration).
+SUBSTEPS = 1
+
 # what Vehicle.outputs reports, in the order of Vehicle._output_values
 OUTPUT_NAMES = ("x_rwy", "y_rwy", "z_rwy", "vx_rwy", "vy_rwy", "vz_rwy", "u_body", "v_body",
                 "w_body", "phi", "theta", "psi", "p_body", "q_body", "r_body", "airspeed_true",
@@ -41,7 +46,7 @@ class Vehicle:
     aircraft: Aircraft
     state: list[float]
     time: float = 0.0
-    substeps: int = 2
+    substeps: int = SUBSTEPS
     touchdown: Touchdown = field(default_factory=Touchdown)
     trim_point: Trim | None = None
     # (air, state, rates) of the last outputs() evaluation: the first RK4 stage of the next
@@ -62,7 +67,7 @@ class Vehicle:
     @classmethod
     def trimmed(cls, data: dict[str, float], airspeed: float, gamma: float, heading: float,
                 position: tuple[float, float, float], air: Air | None = None,
-                substeps: int = 2, rho: float = 1.225, tables: dict | None = None,
+                substeps: int = SUBSTEPS, rho: float = 1.225, tables: dict | None = None,
                 ground_effect: float = 0.0) -> "Vehicle":
         ac = Aircraft(Airframe(data, rho, tables, ground_effect))
         tr = trim(ac, airspeed, gamma, heading, position, air)
