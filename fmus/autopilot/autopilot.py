@@ -25,7 +25,7 @@ from steepland.mls import MlsGeometry, mls_position
 from . import guidance as gd
 from .filters import AxisFilter
 from .flare_control import FlareControl
-from .innovation_gate import GATE_SIGMA, InnovationGate, implausible
+from .innovation_gate import GATE_SIGMA, MEAS_LIMITS, InnovationGate, implausible
 from .kinematics import Kinematics
 
 GAINS_FILE = "autopilot_gains.json"
@@ -152,6 +152,8 @@ _LON_CH = {"theta": ("theta_meas",), "q": ("q_meas",), "x": ("mls_range", "mls_a
            "baro_h": ("baro_altitude",), "baro_sink": ("baro_sink_rate",), "radar": ("radar_altitude",)}
 _FLAG_OF = {"mls_range": "mls_range_valid", "mls_azimuth": "mls_azimuth_valid",
             "mls_elevation": "mls_elevation_valid", "radar_altitude": "radar_altitude_valid"}
+#: what Autopilot._read checks per input, in MEAS_NAMES order: (name, flag or None, lo, hi)
+_READ_PLAN = tuple((n, _FLAG_OF.get(n), *MEAS_LIMITS[n]) for n in MEAS_NAMES)
 
 
 class _Frozen:
@@ -326,28 +328,29 @@ class Autopilot:
     def _read(self, m) -> tuple[dict, dict]:
         """Values and per-input validity (finite and, where flagged, flag true)."""
         vals, ok = {}, {}
-        for n in MEAS_NAMES:
-            v = m.get(n, math.nan)
-            try:
-                v = float(v)
-            except (TypeError, ValueError):
-                v = math.nan
-            flag = _FLAG_OF.get(n)
-            if flag is not None and not bool(m.get(flag, True)):
+        get, last_valid = m.get, self.last_valid
+        for n, flag, lo, hi in _READ_PLAN:
+            v = get(n, math.nan)
+            if type(v) is not float:
+                try:
+                    v = float(v)
+                except (TypeError, ValueError):
+                    v = math.nan
+            if flag is not None and not bool(get(flag, True)):
                 reason = f"flagged invalid ({flag} false)"
+            elif lo <= v <= hi:              # (false for NaN and +-inf: the limits are finite)
+                vals[n] = last_valid[n] = v
+                ok[n] = True
+                continue
             elif not math.isfinite(v):
                 reason = f"{v!r} (not a finite number)"
             else:
                 reason = implausible(n, v)
-            good = reason is None
-            if not good and reason[0] != "f":
+            if reason[0] != "f":
                 ok[n + "_fault"] = True     # not a finite number, or implausible: always warned
-            vals[n] = v if good else self.last_valid[n]
-            ok[n] = good
-            if good:
-                self.last_valid[n] = v
-            else:
-                ok[n + "_reason"] = reason
+            vals[n] = last_valid[n]
+            ok[n] = False
+            ok[n + "_reason"] = reason
         return vals, ok
 
     # ---- initialisation -----------------------------------------------------------------
@@ -440,13 +443,13 @@ class Autopilot:
         yfx = (fxs - g * math.sin(g0)) / U0 - (D9[1][0] * xi_lon[0] + D9[1][1] * xi_lon[1])
         yfz = (fzs + g * math.cos(g0)) / U0 - (D9[2][0] * xi_lon[0] + D9[2][1] * xi_lon[1])
         # eq 86: airspeed with the estimated aerodynamic sideslip and angle of attack
-        Wl, Wo = Xl[7:13], Xo[9:15]
-        Cwl = self.g["lateral"]["law"]["Cw"]
-        beta_a = float(Xl[2]) + sum(Cwl[0][j] * float(Wl[j]) for j in range(6)) + xi_lat[0]
-        alpha_a = float(Xo[2]) + float(self.Cw9[1] @ Wo) + xi_lon[1]
+        xl = Xl[:13].tolist()                       # Python floats: float(Xl[i]), cheaper
+        Cwl0 = self.g["lateral"]["law"]["Cw"][0]
+        beta_a = xl[2] + sum(Cwl0[j] * xl[7 + j] for j in range(6)) + xi_lat[0]
+        alpha_a = float(Xo[2]) + float(self.Cw9[1] @ Xo[9:15]) + xi_lon[1]
         Vm = v["airspeed_meas"] / U0
         yV = math.sqrt(max(Vm * Vm - beta_a * beta_a - alpha_a * alpha_a, 0.0)) - 1.0 - xi_lon[0]
-        d_gear = self.kin.gear_offset(float(Xl[0]), self.theta0 + float(Xo[0]))
+        d_gear = self.kin.gear_offset(xl[0], self.theta0 + float(Xo[0]))
         yo = np.array([v["theta_meas"] - self.theta0, v["q_meas"], x / U0, z / U0, yfx, yfz, yV,
                        -v["baro_altitude"] / U0, v["baro_sink_rate"] / U0 - eta_lon[5],
                        -(v["radar_altitude"] + d_gear) / U0])
@@ -800,32 +803,35 @@ class Autopilot:
         # s_k = t_k - 0.05 s)
         Xl, Xo = self.X_out if self.X_out is not None else (self.lat.X, self.lon.X)
         e = self._estimates(Xl, Xo)
+        # the states as Python floats, read by index (tolist is one C call; reading numpy
+        # scalars one by one cost more than the arithmetic): the same values as float(X[i])
+        xl, xo = Xl.tolist(), Xo.tolist()
         li, oi = self.lat.index, self.lon.index
         U0 = self.U0
-        wx, wy = self._winds(Xl, Xo)
+        wx, wy = xo[self._i_wx], xl[self._i_wy]     # (_winds)
         ca, sa = math.cos(self.alpha0), math.sin(self.alpha0)
-        Wl, Wo = Xl[7:13], Xo[9:15]
-        Cwl = self.g["lateral"]["law"]["Cw"]
+        Wo = Xo[9:15]
+        Cwl0 = self.g["lateral"]["law"]["Cw"][0]
         _, _, xi_l, xi_o = self._eta(Xl, Xo)
-        beta_a = e["beta"] + sum(Cwl[0][j] * float(Wl[j]) for j in range(6)) + xi_l[0]
+        beta_a = e["beta"] + sum(Cwl0[j] * xl[7 + j] for j in range(6)) + xi_l[0]
         u_a = e["u"] + float(self.Cw9[0] @ Wo) + xi_o[0]
         a_a = e["alpha"] + float(self.Cw9[1] @ Wo) + xi_o[1]
-        p_s, r_s = float(Xl[3]), float(Xl[4])
+        p_s, r_s = xl[3], xl[4]
         o.update(
             x_est=e["x"], y_est=e["y"], height_est=e["h"],
             height_main_gear_est=e["h"] - self.kin.gear_offset(e["phi"], e["theta"]),
             vx_est=e["vx"], vy_est=e["vy"], vz_est=e["vz"], phi_est=e["phi"], theta_est=e["theta"],
-            psi_est=e["psi"], p_est=ca * p_s - sa * r_s, q_est=float(Xo[3]), r_est=sa * p_s + ca * r_s,
+            psi_est=e["psi"], p_est=ca * p_s - sa * r_s, q_est=xo[3], r_est=sa * p_s + ca * r_s,
             beta_est=e["beta"], alpha_est=self.alpha0 + e["alpha"],
             airspeed_est=U0 * math.sqrt((1.0 + u_a) ** 2 + beta_a ** 2 + a_a ** 2),
             sideslip_aero_est=beta_a, wind_x_est=wx, wind_y_est=wy,
-            u_gust_est=float(Xo[oi["u_g"]]), v_gust_est=float(Xl[li["v1"]]), w_gust_est=float(Xo[oi["w1"]]),
-            thrust_delta_est=float(Xo[6]) * self.thrust_unit,
-            stabilizer_est=self.ac["stabilizer_design"] + float(Xo[8]), rudder_est=float(Xl[6]),
-            phi_bias_est=_state(Xl, li, "b_phi"), theta_bias_est=_state(Xo, oi, "b_theta"),
-            fx_bias_est=_state(Xo, oi, "b_fx"), fy_bias_est=_state(Xl, li, "b_fy"),
-            fz_bias_est=_state(Xo, oi, "b_fz"), baro_bias_est=_state(Xo, oi, "b_baro"),
-            radar_bias_est=_state(Xo, oi, "b_radar"),
+            u_gust_est=xo[oi["u_g"]], v_gust_est=xl[li["v1"]], w_gust_est=xo[oi["w1"]],
+            thrust_delta_est=xo[6] * self.thrust_unit,
+            stabilizer_est=self.ac["stabilizer_design"] + xo[8], rudder_est=xl[6],
+            phi_bias_est=_state(xl, li, "b_phi"), theta_bias_est=_state(xo, oi, "b_theta"),
+            fx_bias_est=_state(xo, oi, "b_fx"), fy_bias_est=_state(xl, li, "b_fy"),
+            fz_bias_est=_state(xo, oi, "b_fz"), baro_bias_est=_state(xo, oi, "b_baro"),
+            radar_bias_est=_state(xo, oi, "b_radar"),
             glideslope_error_est=e["h"] + e["x"] * self.tan_gs,
             height_cmd=float(self.h_cmd) if math.isfinite(self.h_cmd) else e["h"],
             psi_cmd=float(self.z_lat[1]), phi_cmd=float(self.z_lat[0]), beta_cmd=float(self.z_lat[2]))

@@ -60,10 +60,12 @@ class AxisFilter:
 
     def update(self, y: np.ndarray, valid: np.ndarray, u_prev: np.ndarray, gain_set: str) -> np.ndarray:
         """Measurement update (eqs 87, 90-92); returns the filtered estimate X-_k."""
-        nu = y - self.predicted_measurement(u_prev)
+        nu = y - (self.C @ self.X + self.Du @ u_prev)
         mask = valid & self.used[gain_set]
         if self.gate is not None:
-            mask = self.gate.screen(nu, mask, gain_set)
+            # the gate loops over the channels: on Python lists (tolist is one C call),
+            # which is cheaper than reading numpy scalars one by one
+            mask = self.gate.screen(nu.tolist(), mask.tolist(), gain_set)
         nu = np.where(mask, nu, 0.0)
         self.nu = nu
         self.Xbar = self.X + self.gains[gain_set] @ nu

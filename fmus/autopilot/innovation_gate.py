@@ -112,58 +112,86 @@ class InnovationGate:
         self.sd = sd_by_set
         self.limit, self.warmup, self.max_rejections = float(limit), int(warmup), int(max_rejections)
         self.enabled = bool(enabled)     # off: statistics only, every sample accepted
+        # The per-channel state is kept in Python lists and screened in a plain loop: a filter
+        # has 6 to 10 channels, where a numpy operation (or a numpy scalar read) costs more
+        # than the arithmetic. The float operations are those of the numpy form, so the
+        # results are the same bits; the statistics read as arrays (properties below).
+        self._sd = {name: [float(v) for v in sd] for name, sd in sd_by_set.items()}
         n = len(self.meas)
-        self.in_use = np.zeros(n, dtype=int)      # samples in use in a row
-        self.streak = np.zeros(n, dtype=int)      # rejections in a row
-        self.reopened = np.zeros(n, dtype=bool)   # re-accepting until back inside the gate
-        self.rejected = np.zeros(n, dtype=int)    # rejections since the start
-        self.z = np.full(n, math.nan)             # |nu_i| / sqrt(S_ii) of the last sample
-        self.mean_z = np.full(n, _MEAN_ABS_NORMAL)  # running mean of the accepted min(z, SCALE_CLIP)
-        self.width = np.full(n, math.nan)         # the gate of the last sample, in sigma
+        self._in_use = [0] * n            # samples in use in a row
+        self._streak = [0] * n            # rejections in a row
+        self._reopened = [False] * n      # re-accepting until back inside the gate
+        self._rejected = [0] * n          # rejections since the start
+        self._z = [math.nan] * n          # |nu_i| / sqrt(S_ii) of the last sample
+        self._mean_z = [_MEAN_ABS_NORMAL] * n  # running mean of the accepted min(z, SCALE_CLIP)
+        self.width = [math.nan] * n       # the gate of the last sample, in sigma
         # statistics past the warm-up: samples tested, largest z and z / scale
-        self.tested = np.zeros(n, dtype=int)
-        self.z_max = np.zeros(n)
-        self.z_scaled_max = np.zeros(n)
+        self._tested = [0] * n
+        self._z_max = [0.0] * n
+        self._z_scaled_max = [0.0] * n
         self._events: list[tuple[str, int, float]] = []
         self._logged: set[int] = set()
 
-    def screen(self, nu: np.ndarray, mask: np.ndarray, gain_set: str) -> np.ndarray:
-        sd = self.sd[gain_set]
-        with np.errstate(invalid="ignore"):
-            z = np.where(mask, np.abs(nu) / sd, math.nan)
-        self.z = z
-        self.in_use = np.where(mask, self.in_use + 1, 0)
-        self.mean_z[~mask] = _MEAN_ABS_NORMAL
-        keep = mask.copy()
-        self.width = np.full(len(z), math.nan)
-        for i in np.flatnonzero(mask):
-            zi = float(z[i])
-            warm = self.in_use[i] <= self.warmup
-            scale = max(1.0, self.mean_z[i] / _MEAN_ABS_NORMAL) * (WARMUP_WIDENING if warm else 1.0)
-            self.width[i] = width = self.limit * scale
-            if not warm:
-                self.tested[i] += 1
-                self.z_max[i] = max(self.z_max[i], zi)
-                self.z_scaled_max[i] = max(self.z_scaled_max[i], zi / scale)
-            if not self.enabled or zi <= width:
-                self.streak[i] = 0
-                self.reopened[i] = False
-            elif self.reopened[i]:
-                pass
-            elif self.streak[i] >= self.max_rejections:
-                self.streak[i] = 0
-                self.reopened[i] = True
-                self._events.append(("reaccepted", int(i), zi))
-            else:
-                self.streak[i] += 1
-                self.rejected[i] += 1
-                keep[i] = False
-                self._events.append(("rejected", int(i), zi))
+    # the statistics as numpy arrays, for tools and tests (copies: the gate's own are lists)
+    in_use = property(lambda self: np.array(self._in_use, dtype=int))
+    streak = property(lambda self: np.array(self._streak, dtype=int))
+    reopened = property(lambda self: np.array(self._reopened, dtype=bool))
+    rejected = property(lambda self: np.array(self._rejected, dtype=int))
+    z = property(lambda self: np.array(self._z))
+    mean_z = property(lambda self: np.array(self._mean_z))
+    tested = property(lambda self: np.array(self._tested, dtype=int))
+    z_max = property(lambda self: np.array(self._z_max))
+    z_scaled_max = property(lambda self: np.array(self._z_scaled_max))
+
+    def screen(self, nu, mask, gain_set: str) -> list:
+        """The accepted channels (a list of bools) among those of `mask` (a sequence of
+        bools), given the innovations nu (a sequence of floats, one per channel)."""
+        sd = self._sd[gain_set]
+        in_use, streak, reopened, mean_z = self._in_use, self._streak, self._reopened, self._mean_z
+        tested, z_max, z_scaled_max = self._tested, self._z_max, self._z_scaled_max
+        limit, warmup, enabled, max_rejections = self.limit, self.warmup, self.enabled, self.max_rejections
+        keep = list(mask)
+        n = len(keep)
+        z_all = [math.nan] * n
+        width_all = [math.nan] * n
+        for i in range(n):
+            if not keep[i]:
+                in_use[i] = 0
+                mean_z[i] = _MEAN_ABS_NORMAL
+                streak[i] = 0
+                reopened[i] = False
                 continue
-            self.mean_z[i] += SCALE_WEIGHT * (min(zi, SCALE_CLIP) - self.mean_z[i])
-        not_used = ~mask
-        self.streak[not_used] = 0
-        self.reopened[not_used] = False
+            z_all[i] = zi = abs(nu[i]) / sd[i]
+            in_use[i] = used = in_use[i] + 1
+            warm = used <= warmup
+            m = mean_z[i] / _MEAN_ABS_NORMAL
+            scale = (m if m > 1.0 else 1.0) * (WARMUP_WIDENING if warm else 1.0)
+            width_all[i] = width = limit * scale
+            if not warm:
+                tested[i] += 1
+                if zi > z_max[i]:
+                    z_max[i] = zi
+                zs = zi / scale
+                if zs > z_scaled_max[i]:
+                    z_scaled_max[i] = zs
+            if not enabled or zi <= width:
+                streak[i] = 0
+                reopened[i] = False
+            elif reopened[i]:
+                pass
+            elif streak[i] >= max_rejections:
+                streak[i] = 0
+                reopened[i] = True
+                self._events.append(("reaccepted", i, zi))
+            else:
+                streak[i] += 1
+                self._rejected[i] += 1
+                keep[i] = False
+                self._events.append(("rejected", i, zi))
+                continue
+            mean_z[i] += SCALE_WEIGHT * ((zi if zi < SCALE_CLIP else SCALE_CLIP) - mean_z[i])
+        self._z = z_all
+        self.width = width_all
         return keep
 
     def report(self, t: float, values: dict) -> list[str]:
