@@ -206,17 +206,19 @@ def bench(ssp: Path = DEFAULT_SSP, scenario: str = "default", stop: float = 100.
     cal = [w for w, _ in walls["calibration"]]
     cal_min, cal_med = min(cal) * 1e6, statistics.median(cal) * 1e6
     cal_cpu = min(c for _, c in walls["calibration"]) * 1e6
+    cal_cpu_med = statistics.median(c for _, c in walls["calibration"]) * 1e6
     fmi = walls["steepland master, FMI"]
     ours = None if isinstance(fmi, str) else min(w for w, _ in fmi)
     print(f"steepland bench: {ssp}, scenario {scenario} (seed 1), {n_comp} components, {stop:g} s simulated "
           f"({n_steps} steps of 0.05 s), {repeat} repeats interleaved; load average "
           + ", ".join(f"{v:.2f}" for v in os.getloadavg()))
     print(f"calibration (pure-Python RK4 of a 12-state rigid body, 2 sub-steps per 0.05 s step): "
-          f"min {cal_min:.1f} us, median {cal_med:.1f} us per step (CPU min {cal_cpu:.1f} us)")
-    print(f"{'master':<32}{'wall s':>8}{'':>8}{'x real time':>12}{'':>8}{'CPU s':>8}{'CPU us':>8}"
+          f"min {cal_min:.1f} us, median {cal_med:.1f} us per step (CPU min {cal_cpu:.1f} us, "
+          f"median {cal_cpu_med:.1f} us)")
+    print(f"{'master':<32}{'wall s':>8}{'':>8}{'x real time':>12}{'':>8}{'CPU s':>8}{'':>8}{'CPU us':>8}"
           f"{'/ calibr.':>10}{'/ ours':>8}")
-    print(f"{'':<32}{'min':>8}{'median':>8}{'min':>12}{'median':>8}{'min':>8}{'/step':>8}{'(CPU)':>10}"
-          f"{'(wall)':>8}")
+    print(f"{'':<32}{'min':>8}{'median':>8}{'min':>12}{'median':>8}{'min':>8}{'median':>8}{'/step':>8}"
+          f"{'(CPU)':>10}{'(wall)':>8}")
     for name, w in walls.items():
         if name == "calibration":
             continue
@@ -224,13 +226,15 @@ def bench(ssp: Path = DEFAULT_SSP, scenario: str = "default", stop: float = 100.
             print(f"{name:<32}{w}")
             continue
         wall = [x for x, _ in w]
-        lo, med, cpu = min(wall), statistics.median(wall), min(c for _, c in w)
+        lo, med = min(wall), statistics.median(wall)
+        cpu, cpu_med = min(c for _, c in w), statistics.median(c for _, c in w)
         rel = f"{lo / ours:>8.2f}" if ours else f"{'':>8}"
-        print(f"{name:<32}{lo:>8.3f}{med:>8.3f}{stop / lo:>12.1f}{stop / med:>8.1f}{cpu:>8.3f}"
+        print(f"{name:<32}{lo:>8.3f}{med:>8.3f}{stop / lo:>12.1f}{stop / med:>8.1f}{cpu:>8.3f}{cpu_med:>8.3f}"
               f"{cpu / n_steps * 1e6:>8.1f}{cpu / n_steps * 1e6 / cal_cpu:>10.1f}{rel}")
-    print("wall: the run after the system is opened (instantiation, initialization, every step), min and median; "
-          "CPU: this process's CPU time (min), which other jobs on a shared machine inflate far less than the "
-          "wall time; / calibr.: CPU per step over the calibration loop's CPU per step")
+    print("wall: the run after the system is opened (instantiation, initialization, every step), min and median "
+          "of the repeats; CPU: this process's CPU time, min and median, which other jobs on a shared machine "
+          "inflate far less than the wall time; CPU us/step and / calibr. (CPU per step over the calibration "
+          "loop's) from the CPU min")
     return walls
 
 

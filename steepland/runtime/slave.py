@@ -150,7 +150,7 @@ class Fmi2Slave:
     state_exclude: frozenset = frozenset()
 
     _LAYER_ATTRS = frozenset({"_vars", "_by_name", "_getters", "log_queue", "_inputs",
-                              "_input_bounds", "_setters",
+                              "_input_bounds", "_setters", "_set_names",
                               "instance_name", "resources", "visible", "_logger_id", "_guid"})
 
     def __init__(self, **kwargs):
@@ -166,6 +166,7 @@ class Fmi2Slave:
         # caches derived from the declarations (built on first use, reset by _add)
         self._input_bounds: tuple | None = None  # (getter, lows, highs) of the Real inputs
         self._setters: list[str | None] | None = None  # per vr: name if a plain input, else None
+        self._set_names: dict[tuple, tuple | None] = {}  # vrs -> their names if all plain inputs
         self._initialized = False
         self._in_init = False
         self._stale = False
@@ -183,6 +184,7 @@ class Fmi2Slave:
         var.vr = len(self._vars)
         self._vars.append(var)
         self._input_bounds = self._setters = None
+        self._set_names = {}
         self._by_name[var.name] = var
         if var.start is not None and not hasattr(self, var.name):
             setattr(self, var.name, var.start)
@@ -409,6 +411,18 @@ class Fmi2Slave:
 
     def _set(self, vrs, values):
         try:
+            # the master sets the same inputs every step: their names, looked up once, and
+            # one dict update instead of a setattr per value (the inputs are plain attributes)
+            key = tuple(vrs)
+            names = self._set_names.get(key, False)
+            if names is False:
+                names = self._plain_input_names(key)
+                if len(self._set_names) < 64:  # (a host could send any number of lists)
+                    self._set_names[key] = names
+            if names is not None and len(names) == len(values):
+                self.__dict__.update(zip(names, values))
+                self._stale = True
+                return
             setters = self._setters
             if setters is None:
                 setters = self._setters = [v.name if v.causality == "input" else None for v in self._vars]
@@ -421,6 +435,13 @@ class Fmi2Slave:
                 self._stale = True
         except Exception as exc:
             self._internal_error("fmi2Set*", exc)
+
+    def _plain_input_names(self, vrs: tuple) -> tuple | None:
+        """The names of vrs if every one is an input (always settable), else None: a set
+        with a parameter or a non-settable variable takes the checked per-value path."""
+        if not vrs or any(not 0 <= vr < len(self._vars) or self._vars[vr].causality != "input" for vr in vrs):
+            return None
+        return tuple(self._vars[vr].name for vr in vrs)
 
     def _set_checked(self, var: Variable, value) -> None:
         if var.causality not in ("input", "parameter"):
