@@ -2,11 +2,15 @@
 
     .venv/bin/python benchmarks/step_costs.py [--stop 60] [--repeat 5] [--scenario default]
                                               [--record all|campaign] [--baseline DIR]
+                                              [--baseline-ssp FILE]
 
 For each master (this checkout's, and with ``--baseline DIR`` the ``steepland`` package
 found in DIR, e.g. ``git archive main steepland | tar -x -C DIR``, loaded under another
-name so that both run in the same process, interleaved, on the same FMUs) it prints, in
-microseconds per 20 Hz base step:
+name so that both run in the same process, interleaved, on the same FMUs; with
+``--baseline-ssp FILE`` the baseline column flies that system instead, e.g. one built from an
+older checkout, flown by this checkout's master in child processes, interleaved, so that the
+FMUs' own costs before and after are measured in one run too) it prints, in microseconds per
+20 Hz base step:
 
 * ``doStep <component>``: the median duration of its fmi2DoStep calls times the calls per
   base step (the autopilot steps every other base step: its figure is per base step,
@@ -31,8 +35,11 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import json
 import os
 import statistics
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -136,58 +143,26 @@ def run_once(pkg, ssp: Path, values: dict, stop: float, backend=None, record=Non
         return t1 - t0, len(res.time) - 1, t1
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--ssp", default="build/steepland.ssp")
-    ap.add_argument("--scenario", default="default")
-    ap.add_argument("--stop", type=float, default=60.0)
-    ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--baseline", help="a directory holding an older steepland package to compare")
-    ap.add_argument("--record", choices=("all", "campaign"), default="all",
-                    help="all: every output recorded (steepland bench, steepland fly); campaign: only what a "
-                         "campaign run records (the touchdown latch), so only connected outputs are read")
-    args = ap.parse_args()
-    ssp = Path(args.ssp)
-
-    import steepland
-    from steepland.flight import resolve_scenario, seeded
-    from steepland.master import Master
-    values = resolve_scenario(args.scenario, ssp)
-    with Master(ssp, {}) as m:
-        values = seeded(values, 1, m.components)
-    record = None
-    if args.record == "campaign":
-        from steepland.campaign.runner import RECORD as record
-    masters = {"this checkout": steepland}
-    if args.baseline:
-        masters = {"baseline": load_package(Path(args.baseline), "steepland_baseline"), **masters}
-
+def measure(masters: dict, values: dict, stop: float, repeat: int, record) -> tuple[list, dict, int]:
+    """(rows: [(label, {column: [figure per repeat]})], FMI calls per base step, base steps)
+    for the columns `masters` = {column: (steepland package, system)}, repeats interleaved."""
     whole = {name: [] for name in masters}   # per repeat: CPU us per base step
     setup = {name: [] for name in masters}   # per repeat: CPU ms per run before the first step
     calls = {name: [] for name in masters}   # per repeat: {component: Probe}
     alone = {name: [] for name in masters}   # per repeat: the master alone, CPU us per base step
     n_steps = 0
-    for _ in range(args.repeat):
-        for name, pkg in masters.items():
+    for _ in range(repeat):
+        for name, (pkg, path) in masters.items():
             clock: dict[str, float] = {}
-            cpu, n_steps, end = run_once(pkg, ssp, values, args.stop, lambda inst: _clocked(inst, clock), record)
+            cpu, n_steps, end = run_once(pkg, path, values[name], stop, lambda inst: _clocked(inst, clock), record)
             whole[name].append((end - clock["first"]) / n_steps * 1e6)
             setup[name].append((cpu - (end - clock["first"])) * 1e3)
             probes: dict[str, Probe] = {}
-            run_once(pkg, ssp, values, args.stop, lambda inst: _timed(inst, probes), record)
+            run_once(pkg, path, values[name], stop, lambda inst: _timed(inst, probes), record)
             calls[name].append(probes)
             clock: dict[str, float] = {}
-            _, _, end = run_once(pkg, ssp, values, args.stop, lambda inst: _null(inst, clock), record)
+            _, _, end = run_once(pkg, path, values[name], stop, lambda inst: _null(inst, clock), record)
             alone[name].append((end - clock["first"]) / n_steps * 1e6)  # from the first (no-op) doStep on
-
-    def fmt(xs):
-        return f"{min(xs):7.1f} {statistics.median(xs):7.1f}"
-
-    print(f"per-step costs, us per 0.05 s base step: {ssp}, scenario {args.scenario} (seed 1), {args.stop:g} s "
-          f"simulated ({n_steps} steps), recording {args.record}, {args.repeat} repeats interleaved; load average "
-          + ", ".join(f"{v:.2f}" for v in os.getloadavg()))
-    print(f"{'':<30}" + "".join(f"{name:>16}" for name in masters))
-    print(f"{'':<30}" + "".join(f"{'min':>8}{'median':>8}" for _ in masters))
     comps = list(calls[next(iter(masters))][0])
     io_kinds = {f"{d}{t}" for d in ("get", "set") for t in ("Real", "Integer", "Boolean")}
     rows = [(f"doStep {c}", {n: [r[c].per_step({"doStep"}, n_steps) for r in calls[n]] for n in masters})
@@ -198,10 +173,80 @@ def main() -> None:
     rows += [("get/set, all four FMUs", io), ("master loop + recording", alone),
              ("master + FMI transfer", {n: [a + b for a, b in zip(io[n], alone[n])] for n in masters}),
              ("whole step (CPU)", whole), ("setup per run, CPU ms", setup)]
-    for label, per in rows:
-        print(f"{label:<30}" + "".join(f" {fmt(per[n])}" for n in masters))
     counts = {c: {k: len(d) / n_steps for k, d in calls[next(iter(masters))][0][c].durations.items()}
               for c in comps}
+    return rows, counts, n_steps
+
+
+def in_children(args, systems: dict) -> tuple[list, dict, int]:
+    """measure() with every column's repeats in child processes of their own, interleaved: two
+    builds of the same FMUs cannot share a process (pythonfmu's FMUs share one interpreter,
+    and the second build's modules would be the first one's)."""
+    per: dict[str, dict[str, list]] = {}
+    counts, n_steps = {}, 0
+    for _ in range(args.repeat):
+        for name, path in systems.items():
+            out = subprocess.run([sys.executable, __file__, "--ssp", str(path), "--scenario", args.scenario,
+                                  "--stop", repr(args.stop), "--repeat", "1", "--record", args.record, "--json"],
+                                 check=True, capture_output=True, text=True).stdout
+            res = json.loads(out.splitlines()[-1])
+            for label, vals in res["rows"]:
+                per.setdefault(label, {n: [] for n in systems})[name] += vals
+            counts, n_steps = res["counts"], res["n_steps"]
+    return list(per.items()), counts, n_steps
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--ssp", default="build/steepland.ssp")
+    ap.add_argument("--scenario", default="default")
+    ap.add_argument("--stop", type=float, default=60.0)
+    ap.add_argument("--repeat", type=int, default=5)
+    group = ap.add_mutually_exclusive_group()
+    group.add_argument("--baseline", help="a directory holding an older steepland package to compare")
+    group.add_argument("--baseline-ssp", help="a system built from an older checkout, flown by this checkout's "
+                                              "master in child processes beside --ssp")
+    ap.add_argument("--record", choices=("all", "campaign"), default="all",
+                    help="all: every output recorded (steepland bench, steepland fly); campaign: only what a "
+                         "campaign run records (the touchdown latch), so only connected outputs are read")
+    ap.add_argument("--json", action="store_true", help=argparse.SUPPRESS)  # a child's output
+    args = ap.parse_args()
+    ssp = Path(args.ssp)
+
+    import steepland
+    from steepland.flight import resolve_scenario, seeded
+    from steepland.master import Master
+
+    record = None
+    if args.record == "campaign":
+        from steepland.campaign.runner import RECORD as record
+    if args.baseline_ssp:
+        columns = ["baseline", "this checkout"]
+        rows, counts, n_steps = in_children(args, {"baseline": Path(args.baseline_ssp), "this checkout": ssp})
+    else:
+        masters = {"this checkout": (steepland, ssp)}
+        if args.baseline:
+            masters = {"baseline": (load_package(Path(args.baseline), "steepland_baseline"), ssp), **masters}
+        with Master(ssp, {}) as m:
+            values = seeded(resolve_scenario(args.scenario, ssp), 1, m.components)
+        columns = list(masters)
+        rows, counts, n_steps = measure(masters, {n: values for n in masters}, args.stop, args.repeat, record)
+        if args.json:
+            print(json.dumps({"rows": [(label, per["this checkout"]) for label, per in rows],
+                              "counts": counts, "n_steps": n_steps}))
+            return
+
+    def fmt(xs):
+        return f"{min(xs):7.1f} {statistics.median(xs):7.1f}"
+
+    systems = f"{args.baseline_ssp} (baseline), {ssp}" if args.baseline_ssp else str(ssp)
+    print(f"per-step costs, us per 0.05 s base step: {systems}, scenario {args.scenario} (seed 1), {args.stop:g} s "
+          f"simulated ({n_steps} steps), recording {args.record}, {args.repeat} repeats interleaved; load average "
+          + ", ".join(f"{v:.2f}" for v in os.getloadavg()))
+    print(f"{'':<30}" + "".join(f"{name:>16}" for name in columns))
+    print(f"{'':<30}" + "".join(f"{'min':>8}{'median':>8}" for _ in columns))
+    for label, per in rows:
+        print(f"{label:<30}" + "".join(f" {fmt(per[n])}" for n in columns))
     print("FMI calls per base step: " + "; ".join(
         f"{c} " + ", ".join(f"{k} {v:g}" for k, v in sorted(kinds.items()) if v) for c, kinds in counts.items()))
 

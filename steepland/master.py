@@ -92,6 +92,8 @@ class _Plan:
     names: list                   # recorded columns: (component.variable, buffer, index)
     where: dict                   # (component, output) -> (buffer, index)
     gets: dict = field(default_factory=dict)   # component -> [(call, what)]
+    # component -> per get block: (the block's outputs, those recorded, the components reading them)
+    get_uses: dict = field(default_factory=dict)
     puts: dict = field(default_factory=dict)   # component -> [(take, index, dest, scaled, call, what)]
     step: dict = field(default_factory=dict)   # component -> doStep call
 
@@ -348,6 +350,9 @@ class Master:
         component's inputs of one type are gathered from a buffer with one numpy take into
         the array its set call sends; a recorded row is a copy of the two buffers."""
         linked = {(l.source.component, l.source.name) for l in self.links}
+        readers: dict[tuple, set] = {}
+        for l in self.links:
+            readers.setdefault((l.source.component, l.source.name), set()).add(l.target.component)
         by_target: dict[str, dict[str, list[Link]]] = {}
         for link in self.links:
             by_target.setdefault(link.target.component, {}).setdefault(link.target.type, []).append(link)
@@ -394,6 +399,10 @@ class Master:
             sets = [(typ, vrs, vals) for typ, (_, vrs, vals) in comp.inputs.items()]
             calls = comp.fmu.calls(gets, sets)
             plan.gets[comp.name] = list(zip(calls.gets, [f"get{typ}" for typ, _, _ in gets]))
+            plan.get_uses[comp.name] = [
+                (set(nms), {nm for nm in nms if record is None or f"{comp.name}.{nm}" in record},
+                 set().union(*(readers.get((comp.name, nm), set()) for nm in nms)))
+                for nms, _, _ in comp.outputs.values()]
             plan.puts[comp.name] = [(take, index, dest, scaled, put, what) for (take, index, dest, scaled, what), put
                                     in zip(inputs[comp.name], calls.sets)]
             plan.step[comp.name] = calls.step
@@ -451,10 +460,26 @@ class Master:
         SSD's order; the pattern of who steps and who gives repeats every lcm(factors) steps
         and is worked out once."""
         comps = list(self.components.values())
-        period = math.lcm(*(c.factor for c in comps))
+        factor = {c.name: c.factor for c in comps}
+        period = math.lcm(*factor.values())
+        stop_at = tuple(stop_on.split(".", 1)) if stop_on else None
+
+        def wanted(c, uses, p: int) -> bool:
+            """Whether component c's get block with `uses` must run after base step p: its
+            values are recorded (or stop the run), or a component that reads them steps
+            before c gives them again (at the start of base step p + 1 ... p + c's factor). A
+            block nobody will read before it is refreshed (the sensors' outputs after the
+            steps the autopilot skips, when a campaign records only the touchdown) is left
+            out: the values every component receives are the same."""
+            names, recorded, readers = uses
+            if recorded or (stop_at is not None and stop_at[0] == c.name and stop_at[1] in names):
+                return True
+            return any((p + j) % factor[d] == 0 for d in readers for j in range(1, c.factor + 1))
+
         stepping = [[(c, plan.puts[c.name], plan.step[c.name], c.factor) for c in comps if p % c.factor == 0]
                     for p in range(period)]
-        giving = [[(c, fetch, what) for c in comps if (p + 1) % c.factor == 0 for fetch, what in plan.gets[c.name]]
+        giving = [[(c, fetch, what) for c in comps if (p + 1) % c.factor == 0
+                   for (fetch, what), uses in zip(plan.gets[c.name], plan.get_uses[c.name]) if wanted(c, uses, p)]
                   for p in range(period)]
         real, ints = plan.buffers["Real"], plan.buffers["Int"]
         rows = {"Real": np.empty((n_steps + 1, len(real))), "Int": np.empty((n_steps + 1, len(ints)), np.int32)}
