@@ -1,13 +1,14 @@
 """Instructions per base step, counted by valgrind (callgrind): a figure other jobs cannot move.
 
-    .venv/bin/python benchmarks/instructions.py [--baseline DIR] [--record all|campaign]
-                                                [--short 2] [--long 12]
+    .venv/bin/python benchmarks/instructions.py [--baseline DIR | --baseline-ssp FILE]
+                                                [--record all|campaign] [--short 2] [--long 12]
 
 On a shared machine the wall and even the CPU time of a step move by tens of percent
 with the other jobs; the number of instructions executed does not. This script runs one
 approach (scenario default, seed 1) under `valgrind --tool=callgrind` twice, `--short`
 and `--long` seconds, for this checkout's master and, with `--baseline DIR`, for the
-steepland package in DIR (an older checkout); the difference of the two runs over their
+steepland package in DIR (an older checkout), or with `--baseline-ssp FILE` for this
+checkout's master flying a system built from an older checkout (its FMUs); the difference of the two runs over their
 difference in steps is the cost of a step, split by callgrind's inclusive counts into
 the FMUs' fmi2DoStep, their fmi2Get*/fmi2Set* (inside the FMU: pythonfmu and the model's
 Python get/set), and the rest: the master's loop, the ctypes marshalling of every call,
@@ -85,21 +86,28 @@ def split(total: int, per: dict[str, int]) -> dict[str, int]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--ssp", default="build/steepland.ssp")
-    ap.add_argument("--baseline", help="a folder holding an older steepland package")
+    group = ap.add_mutually_exclusive_group()
+    group.add_argument("--baseline", help="a folder holding an older steepland package")
+    group.add_argument("--baseline-ssp", help="a system built from an older checkout, flown by this master")
     ap.add_argument("--record", choices=("all", "campaign"), default="all")
     ap.add_argument("--short", type=float, default=2.0)
     ap.add_argument("--long", type=float, default=12.0)
     args = ap.parse_args()
-    masters = ({"baseline": str(Path(args.baseline).resolve())} if args.baseline else {}) | {"this checkout": ""}
+    # column -> (the steepland package's folder, "" for this checkout's; the system flown)
+    masters = {"this checkout": ("", args.ssp)}
+    if args.baseline:
+        masters = {"baseline": (str(Path(args.baseline).resolve()), args.ssp), **masters}
+    elif args.baseline_ssp:
+        masters = {"baseline": ("", args.baseline_ssp), **masters}
     with tempfile.TemporaryDirectory() as tmp:
         script = Path(tmp) / "child.py"
         script.write_text(_CHILD)
         jobs = {}
-        for name, package in masters.items():
+        for name, (package, ssp) in masters.items():
             for stop in (args.short, args.long):
                 out = Path(tmp) / f"cg.{len(jobs)}"
                 cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", sys.executable, str(script),
-                       package, str(stop), args.record, args.ssp]
+                       package, str(stop), args.record, ssp]
                 jobs[(name, stop)] = (subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL), out)
         for (name, stop), (proc, _) in jobs.items():
             if proc.wait() != 0:

@@ -109,7 +109,7 @@ def test_side_gust_sideslips_and_weathervanes():
     assert out["p_body"][10] > 1e-3
 
 
-def test_rk4_within_1e4_of_a_100_times_finer_reference():
+def test_rk4_within_1e5_of_a_100_times_finer_reference():
     def cmd(t):
         return Commands(aileron=0.05 if 1 <= t < 4 else -0.03 if 4 <= t < 7 else 0.0,
                         elevator=-0.02 if 8 <= t < 12 else 0.0,

@@ -150,8 +150,8 @@ def _air_tuple(air: Air) -> tuple:
 class Aircraft:
     """The equations of motion, evaluated on scalars (numpy overhead would dominate).
 
-    Speed matters here: the FMU evaluates the equations 9 times per 50 ms step (two RK4
-    sub-steps and the outputs). So `_eom` takes every constant from two tuples bound at
+    Speed matters here: the FMU evaluates the equations 5 times per 50 ms step (the four
+    RK4 stages and the outputs). So `_eom` takes every constant from two tuples bound at
     construction (one unpack instead of ~70 dict and attribute lookups per call), and
     the state should hold Python floats (numpy scalars make every operation about twice
     as slow; Vehicle converts). The constants are read once: to change the data, build
