@@ -61,14 +61,18 @@ def _cmd_build(args) -> int:
         print(f"steepland build: unknown FMU {', '.join(unknown)}; known: {', '.join(available_fmus())}",
               file=sys.stderr)
         return 2
-    if names is None or "autopilot" in names:   # the autopilot ships the gains of `steepland design`
-        from .design import run_design, write_gains
-        print(f"designed {write_gains(run_design())}")
-    for path in build_all(Path(args.dest), names):
+    dest = Path(args.dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    resources = {}
+    if names is None or "autopilot" in names:   # the autopilot ships the gains designed now, kept in DEST
+        from .design import GAINS_FILE, run_design, write_gains
+        resources[GAINS_FILE] = write_gains(run_design(), dest / GAINS_FILE)
+        print(f"designed {resources[GAINS_FILE]}")
+    for path in build_all(dest, names, resources):
         print(f"built {path}")
     if not names:
         from .system_build import build_system
-        print(f"built {build_system(Path(args.dest))}")
+        print(f"built {build_system(dest, Path(args.ssp_dir) if args.ssp_dir else None)}")
     return 0
 
 
@@ -120,9 +124,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.set_defaults(debug=False)
     sub = parser.add_subparsers(dest="command", required=True)
 
-    p = sub.add_parser("build", help="build every FMU into build/ (or DEST)")
+    p = sub.add_parser("build", help="build every FMU and the system into build/ (or DEST)",
+                       description="Design the autopilot and build the four FMUs and the system archive "
+                                   "DEST/steepland.ssp; nothing is written outside DEST.")
     p.add_argument("dest", nargs="?", default="build", help="output folder")
     p.add_argument("--fmu", action="append", help="build only this FMU (repeatable)")
+    p.add_argument("--ssp-dir", help="also write the system's .ssd and .ssv files here (in a checkout, "
+                                     "`--ssp-dir ssp` refreshes the committed copy)")
     p.set_defaults(func=_cmd_build)
 
     p = sub.add_parser("design", help="design the autopilot's filters and control law (writes its gains)")

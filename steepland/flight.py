@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .master import Master, MasterError, Result, read_scenario
+from .units import UnitError, check_kind
 
 DEFAULT_SSP = Path("build") / "steepland.ssp"
 TOUCHDOWN = ("time", "x_rwy", "y_rwy", "sink_rate", "theta", "phi", "psi")
@@ -79,13 +80,13 @@ def resolve_scenario(scenario, ssp: Path, master: Master | None = None) -> dict:
     if isinstance(scenario, dict):
         return dict(scenario)
     path = Path(str(scenario))
-    if path.suffix in (".ssv", ".toml"):
-        if not path.is_file():
-            raise MasterError(f"{path}: no such scenario file")
-        return read_scenario(path)
+    if path.suffix in (".ssv", ".toml") and not path.is_file():
+        raise MasterError(f"{path}: no such scenario file")
     if master is None:
         with Master(ssp) as m:
             return resolve_scenario(scenario, ssp, m)
+    if path.suffix in (".ssv", ".toml"):   # a TOML's base may name a scenario of the archive
+        return read_scenario(path, master.root / "scenarios")
     candidate = master.root / "scenarios" / f"{scenario}.ssv"
     if not candidate.exists():
         known = scenario_names(master)
@@ -114,11 +115,16 @@ def check_values(values: dict, master: Master, source: str) -> None:
             hint = f"; did you mean {close[0]!r}?" if close else ""
             what = "variable" if c is not None else "component"
             raise MasterError(f"{source}: parameter {key} = {value!r}: no such {what}{hint}")
-        kind = next(v.type for v in c.md.modelVariables if v.name == var)
-        _check_type(kind, value, f"{source}: parameter {key} = {value!r}")
+        md = next(v for v in c.md.modelVariables if v.name == var)
+        where = f"{source}: parameter {key} = {getattr(value, 'text', None) or repr(value)}"
+        check_type(md.type, value, where)
+        try:
+            check_kind(value, md.unit, f"{source}: parameter {key}")
+        except UnitError as exc:
+            raise MasterError(str(exc)) from None
 
 
-def _check_type(kind: str, value, where: str) -> None:
+def check_type(kind: str, value, where: str) -> None:
     number = isinstance(value, numbers.Real) and not isinstance(value, bool)
     if kind == "Real":
         ok = number
@@ -172,9 +178,9 @@ def fly(scenario="default", seed: int | None = DEFAULT_SEED, overrides: dict | N
     ssp = Path(ssp) if ssp is not None else DEFAULT_SSP
     if not ssp.exists():
         raise MasterError(f"{ssp}: no system archive; run `steepland build` first")
-    values = resolve_scenario(scenario, ssp)
     source = str(scenario) if isinstance(scenario, (str, Path)) else "scenario"
     with Master(ssp, {}, backend=backend) as m:
+        values = resolve_scenario(scenario, ssp, m)
         check_values(values, m, source)
         check_values(overrides or {}, m, "overrides")
         values = seeded({**values, **(overrides or {})}, seed, m.components)

@@ -96,29 +96,15 @@ class _Plan:
     step: dict = field(default_factory=dict)   # component -> doStep call
 
 
-def read_scenario(path: str | Path) -> dict[str, object]:
+def read_scenario(path: str | Path, scenarios: Path | None = None) -> dict[str, object]:
     """A scenario: an .ssv ParameterSet (names component.variable), or a TOML file
-    with one table per component (`[aircraft]` psi0 = 0.5) and an optional `base`
-    naming a scenario .ssv it modifies."""
+    with one table per component (`[aircraft]` psi0 = 0.5; a value may carry a unit,
+    `wind_from = { value = 270, unit = "deg" }`) and an optional `base` it modifies:
+    a .ssv/.toml file (relative to the TOML file's folder) or the name of a scenario
+    in `scenarios` (the archive's scenarios/ folder)."""
     path = Path(path)
     if path.suffix == ".toml":
-        import tomllib
-        try:
-            data = tomllib.loads(path.read_text())
-        except tomllib.TOMLDecodeError as exc:
-            raise MasterError(f"{path}: {exc}") from None
-        values: dict[str, object] = {}
-        base = data.pop("base", None)
-        if base:
-            base_path = (path.parent / base) if not Path(base).is_absolute() else Path(base)
-            values.update(read_scenario(base_path))
-        data.pop("description", None)
-        for comp, table in data.items():
-            if not isinstance(table, dict):
-                raise MasterError(f"{path}: {comp} = {table!r}: expected a table [component]")
-            for var, value in table.items():
-                values[f"{comp}.{var}"] = value
-        return values
+        return _read_scenario_toml(path, scenarios)
     root = parse_xml(path)
     values = {}
     for p in root.findall("ssv:Parameters/ssv:Parameter", NS):
@@ -135,6 +121,47 @@ def read_scenario(path: str | Path) -> dict[str, object]:
                 break
         else:
             raise MasterError(f"{path}: parameter {name} has no value")
+    return values
+
+
+def _read_scenario_toml(path: Path, scenarios: Path | None) -> dict[str, object]:
+    import difflib
+    import tomllib
+
+    from .units import UnitError, quantity
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise MasterError(f"{path}: {exc}") from None
+    values: dict[str, object] = {}
+    base = data.pop("base", None)
+    if base is not None:
+        if not isinstance(base, str) or not base:
+            raise MasterError(f"{path}: base = {base!r}: expected a scenario name or a .ssv/.toml file")
+        if base.endswith((".ssv", ".toml")):
+            base_path = path.parent / base   # an absolute base stays as it is
+        elif scenarios is None:
+            raise MasterError(f"{path}: base = {base!r}: a scenario name needs the system archive")
+        else:
+            base_path = scenarios / f"{base}.ssv"
+            if not base_path.is_file():
+                close = difflib.get_close_matches(base, sorted(p.stem for p in scenarios.glob("*.ssv")), n=1)
+                hint = f"; did you mean {close[0]!r}?" if close else ""
+                raise MasterError(f"{path}: base = {base!r}: no such scenario{hint}")
+        if not base_path.is_file():
+            raise MasterError(f"{path}: base = {base!r}: no such file {base_path}")
+        values.update(read_scenario(base_path, scenarios))
+    data.pop("description", None)
+    for comp, table in data.items():
+        if not isinstance(table, dict):
+            raise MasterError(f"{path}: {comp} = {table!r}: expected a table [component]")
+        for var, value in table.items():
+            if isinstance(value, dict):
+                try:
+                    value = quantity(value, f"{path}: parameter {comp}.{var}")
+                except UnitError as exc:
+                    raise MasterError(str(exc)) from None
+            values[f"{comp}.{var}"] = value
     return values
 
 
@@ -205,7 +232,7 @@ class Master:
             if scenario is None:
                 scenario = self._system_binding()
             elif not isinstance(scenario, dict):
-                scenario = read_scenario(scenario)
+                scenario = read_scenario(scenario, self.root / "scenarios")
             self.parameters = self._check_parameters(scenario)
         except (ArchiveError, MasterError):
             self.close()

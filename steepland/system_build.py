@@ -1,8 +1,10 @@
-"""`steepland build`, system part: write ssp/ (the .ssd and one .ssv per scenario) and
-pack build/steepland.ssp from the FMUs just built."""
+"""`steepland build`, system part: write the .ssd and one .ssv per scenario and pack
+build/steepland.ssp from the FMUs just built. The repository's ssp/ folder holds the same
+files, committed (tests/test_scenarios.py checks they equal what the build writes)."""
 
 from __future__ import annotations
 
+import tempfile
 from pathlib import Path
 
 from fmpy import read_model_description
@@ -11,6 +13,7 @@ from .scenarios import ALL
 from .ssp.pack import pack, system_files
 from .ssp.system import COMPONENTS, parameter_set, ssv_text
 
+#: the committed copy in a source checkout (compared by the tests; never written by a build)
 REPO_SSP = Path(__file__).resolve().parents[1] / "ssp"
 
 
@@ -24,7 +27,7 @@ def _variable_table(build: Path, specs) -> tuple[dict[str, str], dict[str, str |
     return types, units
 
 
-def write_ssp_folder(build: Path, ssp_dir: Path = REPO_SSP) -> tuple:
+def write_ssp_folder(build: Path, ssp_dir: Path) -> tuple:
     """Write ssp_dir/SystemStructure.ssd and ssp_dir/scenarios/*.ssv for the built FMUs;
     return the component specs in the system. Every scenario is also bound inline to each
     component it sets, as a parameter set named after the scenario (the default first)."""
@@ -49,6 +52,11 @@ def write_ssp_folder(build: Path, ssp_dir: Path = REPO_SSP) -> tuple:
     return specs
 
 
-def build_system(build: Path, ssp_dir: Path = REPO_SSP) -> Path:
+def build_system(build: Path, ssp_dir: Path | None = None) -> Path:
+    """Pack build/steepland.ssp; its .ssd and .ssv files are written to ssp_dir if given,
+    else to a temporary folder (the archive holds them: nothing is written outside build)."""
+    if ssp_dir is None:
+        with tempfile.TemporaryDirectory(prefix="steepland-ssp-") as tmp:
+            return build_system(build, Path(tmp))
     specs = write_ssp_folder(build, ssp_dir)
     return pack(build, ssp_dir, build / "steepland.ssp", specs)

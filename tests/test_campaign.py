@@ -273,7 +273,8 @@ def test_resume_after_kill_has_exactly_n_runs(full_run, ssp, tmp_path):
     assert stored is not None and 0 < stored.num_rows
     done_before = stored.num_rows
     print(f"killed with {done_before} of {N} runs stored")
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    done = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    assert done.returncode == 1   # exit 1: the campaign has runs forced to fail
     t = read_runs(out)
     assert t.column("run").to_pylist() == list(range(N))
     rows = sum(pq.read_metadata(p).num_rows for p in (out / "runs").glob("part-*.parquet"))

@@ -33,6 +33,10 @@ TOMLS = {
     "badvalue.toml": '[aircraft]\npsi0 = "north"\n',
     "badint.toml": "[wind]\nturbulence_level = 2.7\n",
     "broken.toml": "[wind\n",
+    "badbase.toml": 'base = "fig13_crosswnd"\n',
+    "badbasefile.toml": 'base = "gone/nope.ssv"\n',
+    "badunit.toml": '[wind]\nwind_from = { value = 10.0, unit = "kt" }\n',
+    "badunitname.toml": '[wind]\nwind_from = { value = 10.0, unit = "grad" }\n',
 }
 
 # arguments after `fly`, and what the one line must name
@@ -44,6 +48,10 @@ ERRORS = [
     (["badvalue.toml"], ["badvalue.toml", "aircraft.psi0 = 'north'", "not a Real"]),
     (["badint.toml"], ["badint.toml", "wind.turbulence_level = 2.7", "not an Integer"]),
     (["broken.toml"], ["broken.toml", "line 1"]),
+    (["badbase.toml"], ["badbase.toml", "base = 'fig13_crosswnd'", "did you mean 'fig13_crosswind'?"]),
+    (["badbasefile.toml"], ["badbasefile.toml", "base = 'gone/nope.ssv'", "no such file"]),
+    (["badunit.toml"], ["badunit.toml", "wind.wind_from", "10.0 kt", "not a quantity in rad"]),
+    (["badunitname.toml"], ["badunitname.toml", "wind.wind_from", "unit = 'grad'", "deg"]),
     (["--stop", "-5"], ["--stop", "'-5'", "positive finite"]),
     (["--stop", "nan"], ["--stop", "'nan'", "positive finite"]),
     (["--seed", "x"], ["--seed", "'x'"]),

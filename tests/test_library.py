@@ -82,3 +82,27 @@ def test_fly_refuses_bad_input_before_flying(ssp):
     for bad in (-5.0, math.nan, math.inf, 0.0):
         with pytest.raises(ValueError, match="stop_time"):
             steepland.fly("default", ssp=ssp, stop_time=bad)
+
+
+def test_scenario_toml_base_is_a_name_or_a_path_next_to_the_toml(ssp, tmp_path, monkeypatch):
+    """`base` names a scenario of the archive, or a file relative to the TOML's own folder
+    (not the current one); a value may carry a unit, converted to the variable's SI unit."""
+    from steepland.flight import resolve_scenario
+    from steepland.scenarios import ALL
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / "cross.toml").write_text('base = "fig13_crosswind"\n[wind]\n'
+                                       'wind_from = { value = 270.0, unit = "deg" }\n'
+                                       'wind_speed = { value = 20.0, unit = "kt" }\n')
+    (folder / "calm.toml").write_text('base = "cross.toml"\n[wind]\nturbulence_level = 0\n')
+    monkeypatch.chdir(tmp_path)   # elsewhere: the base file is found beside calm.toml
+    values = resolve_scenario("mine/calm.toml", ssp)
+    expected = {k: v for k, v in ALL["fig13_crosswind"].parameters().items()}
+    for key, value in expected.items():
+        if key not in ("wind.wind_from", "wind.wind_speed", "wind.turbulence_level"):
+            assert values[key] == pytest.approx(value), key
+    assert values["wind.wind_from"] == pytest.approx(1.5 * math.pi)
+    assert values["wind.wind_speed"] == pytest.approx(20 * 1852 / 3600)
+    assert values["wind.turbulence_level"] == 0
+    flight = steepland.fly("mine/calm.toml", ssp=ssp, stop_time=1.0)
+    assert flight.scenario["wind.wind_from"] == pytest.approx(1.5 * math.pi)

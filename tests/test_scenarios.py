@@ -33,8 +33,8 @@ def test_committed_ssp_folder_is_up_to_date(system):
     for path in sorted(fresh.rglob("*.ss[dv]")):
         rel = path.relative_to(fresh)
         committed = REPO_SSP / rel
-        assert committed.exists(), f"ssp/{rel} missing: run steepland build"
-        assert committed.read_text() == path.read_text(), f"ssp/{rel} is stale: run steepland build"
+        assert committed.exists(), f"ssp/{rel} missing: run steepland build --ssp-dir ssp"
+        assert committed.read_text() == path.read_text(), f"ssp/{rel} is stale: run steepland build --ssp-dir ssp"
     assert {p.name for p in (REPO_SSP / "scenarios").glob("*.ssv")} == {f"{n}.ssv" for n in ALL}
 
 

@@ -23,6 +23,7 @@ A run's parameters are assembled in this order (later steps win):
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import json
 import math
@@ -34,8 +35,10 @@ from pathlib import Path
 
 import numpy as np
 
-UNITS = {None: 1.0, "": 1.0, "m": 1.0, "m/s": 1.0, "rad": 1.0, "s": 1.0, "1": 1.0,
-         "deg": math.pi / 180.0, "ft": 0.3048, "kt": 1852.0 / 3600.0, "ft/s": 0.3048}
+from ..units import CONVERSIONS, UnitError, check_kind, quantity
+
+#: a dispersion's unit -> factor to SI (steepland.units; None: the value is SI already)
+UNITS = {None: 1.0, "": 1.0, **{u: factor for u, (factor, _) in CONVERSIONS.items()}}
 DISTRIBUTIONS = {
     "constant": ({"value"}, set()),
     "normal": ({"sigma"}, {"mean", "min", "max"}),
@@ -55,12 +58,45 @@ SHARED_SIGMA = {"phi_bias_value": "attitude_bias_sigma", "theta_bias_value": "at
 SEED_MAX = 2_147_483_646
 CAMPAIGN_KEYS = {"name", "description", "seed", "runs", "scenario", "cases", "stop_time",
                  "sensor_biases", "component_seeds", "record"}
-REPORT_KEYS = {"gpip_from_threshold", "long_m", "short_m", "lateral_m", "sink_rate_max",
-               "bank_limit_deg", "pitch_limit_deg", "alpha", "bootstrap", "worst"}
+#: [report] key -> (what its value must be, the test)
+REPORT_VALUES = {
+    "gpip_from_threshold": ("a distance in m >= 0", lambda v: _real(v) and v >= 0),
+    "long_m": ("a distance in m", lambda v: _real(v)),
+    "short_m": ("a distance in m", lambda v: _real(v)),
+    "lateral_m": ("a distance in m > 0", lambda v: _real(v) and v > 0),
+    "sink_rate_max": ("a sink rate in m/s > 0", lambda v: _real(v) and v > 0),
+    "bank_limit_deg": ("an angle in deg > 0", lambda v: _real(v) and v > 0),
+    "pitch_limit_deg": ("an angle in deg > 0", lambda v: _real(v) and v > 0),
+    "alpha": ("a number in (0, 1)", lambda v: _real(v) and 0 < v < 1),
+    "bootstrap": ("a whole number >= 1", lambda v: _whole(v) and v >= 1),
+    "worst": ("a whole number >= 0", lambda v: _whole(v) and v >= 0),
+}
+REPORT_KEYS = set(REPORT_VALUES)
 
 
 class CampaignError(ValueError):
     pass
+
+
+def _real(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _whole(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def report_limits(values: dict, where: str) -> dict:
+    """The [report] table (or --set overrides), every key known and every value of its kind."""
+    bad = set(values) - REPORT_KEYS
+    if bad:
+        raise CampaignError(f"{where}: unknown key(s) {', '.join(sorted(bad))}; known: "
+                            f"{', '.join(sorted(REPORT_KEYS))}")
+    for key, value in values.items():
+        what, ok = REPORT_VALUES[key]
+        if not ok(value):
+            raise CampaignError(f"{where} {key} = {value!r}: expected {what}")
+    return dict(values)
 
 
 def stream(seed: int, run: int, name: str) -> np.random.Generator:
@@ -98,9 +134,34 @@ class Dispersion:
                                 + (f" (may have {', '.join(sorted(allowed))})" if allowed else "")
                                 + (f"; missing {', '.join(sorted(missing))}" if missing else "")
                                 + (f"; unknown {', '.join(sorted(extra))}" if extra else ""))
+        for key in ("value", "sigma", "mean", "min", "max", "low", "high", "p"):
+            if key in entry and not (_real(entry[key]) or (key == "value" and isinstance(entry[key], (bool, str)))):
+                raise CampaignError(f"{where}: {name}: {key} = {entry[key]!r}: not a finite number")
+        if dist == "integer" and not (_whole(entry["low"]) and _whole(entry["high"])):
+            raise CampaignError(f"{where}: {name}: integer needs whole numbers low and high, "
+                                f"not {entry['low']!r} and {entry['high']!r}")
+        for key in ("values", "weights"):
+            if key in entry and (not isinstance(entry[key], list) or
+                                 any(not (_real(x) or (key == "values" and isinstance(x, (bool, str))))
+                                     for x in entry[key])):
+                raise CampaignError(f"{where}: {name}: {key} = {entry[key]!r}: expected a list of numbers"
+                                    + (" or strings" if key == "values" else ""))
         d = cls(name, dist, entry, unit, add, optional)
         d._check(where)
         return d
+
+    def integral(self) -> bool:
+        """Does every draw give a whole number (fit for an Integer or Boolean parameter)?"""
+        whole = lambda v: _whole(v) or (_real(v) and float(v).is_integer())  # noqa: E731
+        if self.dist in ("integer", "bernoulli"):
+            return True
+        if self.unit not in (None, "1"):
+            return False
+        if self.dist == "constant":
+            return whole(self.args["value"]) or isinstance(self.args["value"], bool)
+        if self.dist == "choice":
+            return all(whole(v) or isinstance(v, bool) for v in self.args["values"])
+        return False
 
     def _check(self, where: str) -> None:
         a, bad = self.args, None
@@ -188,13 +249,28 @@ def from_dict(data: dict, path: Path | None = None) -> CampaignSpec:
     if unknown:
         raise CampaignError(f"{where}: unknown table(s) {', '.join(sorted(unknown))}; expected [campaign], "
                             "[parameters], [dispersions], [report]")
+    for table in ("campaign", "parameters", "dispersions", "report"):
+        if not isinstance(data.get(table, {}), dict):
+            raise CampaignError(f"{where}: {table} = {data[table]!r}: expected a table [{table}]")
     c = dict(data.get("campaign", {}))
     bad = set(c) - CAMPAIGN_KEYS
     if bad:
         raise CampaignError(f"{where}: [campaign]: unknown key(s) {', '.join(sorted(bad))}")
     for key in ("seed", "runs"):
-        if not isinstance(c.get(key), int) or isinstance(c.get(key), bool) or c[key] < 0:
-            raise CampaignError(f"{where}: [campaign] {key} must be a non-negative integer")
+        if not _whole(c.get(key)) or c[key] < 0:
+            raise CampaignError(f"{where}: [campaign] {key} = {c.get(key)!r}: expected a whole number >= 0"
+                                + ("" if key in c else " (missing)"))
+    kinds = {"name": (str, "a string"), "description": (str, "a string"), "scenario": (str, "a scenario name or file"),
+             "component_seeds": (bool, "true or false")}
+    for key, (kind, what) in kinds.items():
+        if key in c and not isinstance(c[key], kind):
+            raise CampaignError(f"{where}: [campaign] {key} = {c[key]!r}: expected {what}")
+    stop = c.get("stop_time", 400.0)
+    if not (_real(stop) and stop > 0):
+        raise CampaignError(f"{where}: [campaign] stop_time = {stop!r}: expected a time in s > 0")
+    record = c.get("record", [])
+    if not isinstance(record, list) or not all(isinstance(r, str) for r in record):
+        raise CampaignError(f"{where}: [campaign] record = {record!r}: expected a list of component.output names")
     base_dir = path.parent if path else Path.cwd()
 
     def scen(ref):
@@ -208,14 +284,16 @@ def from_dict(data: dict, path: Path | None = None) -> CampaignSpec:
     cases = c.get("cases", [])
     if not isinstance(cases, list) or not all(isinstance(x, (str, dict)) for x in cases):
         raise CampaignError(f"{where}: [campaign] cases must be a list of scenario names or tables")
-    report = dict(data.get("report", {}))
-    bad = set(report) - REPORT_KEYS
-    if bad:
-        raise CampaignError(f"{where}: [report]: unknown key(s) {', '.join(sorted(bad))}")
+    report = report_limits(dict(data.get("report", {})), f"{where}: [report]")
     constants = dict(data.get("parameters", {}))
-    for k in constants:
+    for k, v in constants.items():
         if "." not in k:
             raise CampaignError(f"{where}: [parameters] {k}: expected component.variable")
+        if isinstance(v, dict):   # { value = 270.0, unit = "deg" }
+            try:
+                constants[k] = quantity(v, f"{where}: [parameters] {k}")
+            except UnitError as exc:
+                raise CampaignError(str(exc)) from None
     dispersions = {}
     for name, entry in data.get("dispersions", {}).items():
         if "." not in name:
@@ -240,6 +318,7 @@ class Variable:
     type: str
     causality: str
     start: object
+    unit: str | None = None
 
 
 def _cast(var: Variable, value):
@@ -272,10 +351,11 @@ class ResolvedCampaign:
         from ..flight import resolve_scenario
         from ..master import Master, MasterError
         self.spec = spec
+        self.where = str(spec.path) if spec.path else "campaign"
         self.ssp = Path(ssp)
         self.skipped: list[str] = []
         with Master(self.ssp, {}) as m:  # the only time the system is opened: names resolve in it
-            self.variables = {f"{c.name}.{v.name}": Variable(v.type, v.causality, _start(v))
+            self.variables = {f"{c.name}.{v.name}": Variable(v.type, v.causality, _start(v), v.unit)
                               for c in m.components.values() for v in c.md.modelVariables}
             self.components = list(m.components)
             binding = m._system_binding()
@@ -284,7 +364,7 @@ class ResolvedCampaign:
                 self.cases = [resolve_scenario(c, self.ssp, m) if isinstance(c, str) else dict(c)
                               for c in spec.cases]
             except MasterError as exc:
-                raise CampaignError(str(exc)) from None
+                raise CampaignError(f"{self.where}: {exc}") from None
         self.case_labels = [c if isinstance(c, str) else f"case{i}" for i, c in enumerate(spec.cases)]
         self.case_labels = [Path(c).stem if c.endswith((".ssv", ".toml")) else c for c in self.case_labels]
         self._check()
@@ -292,24 +372,52 @@ class ResolvedCampaign:
     # which parameters a run sets, and validation -------------------------------------
     def _param(self, name: str, where: str) -> Variable:
         var = self.variables.get(name)
+        where = f"{self.where}: {where}"
         if var is None:
             comp = name.split(".")[0]
             what = "component" if comp not in self.components else "variable"
-            raise CampaignError(f"{where}: {name}: no such {what} in {self.ssp} "
-                                f"(components: {', '.join(self.components)})")
+            pool = [k for k in self.variables if k.startswith(f"{comp}.")] if what == "variable" else []
+            close = difflib.get_close_matches(name, pool, n=1)
+            hint = f"did you mean {close[0]!r}?" if close else f"components: {', '.join(self.components)}"
+            raise CampaignError(f"{where} {name}: no such {what} in {self.ssp}; {hint}")
         if var.causality != "parameter":
-            raise CampaignError(f"{where}: {name} is an {var.causality}, not a parameter")
+            raise CampaignError(f"{where} {name} is an {var.causality}, not a parameter")
         return var
+
+    def _value(self, name: str, value, where: str) -> None:
+        """A value the parameter can hold: an Integer refuses 2.7 rather than flying 2."""
+        from ..flight import check_type
+        from ..master import MasterError
+        var = self._param(name, where)
+        text = getattr(value, "text", None) or repr(value)
+        try:
+            check_type(var.type, value, f"{self.where}: {where} {name} = {text}")
+            check_kind(value, var.unit, f"{self.where}: {where} {name}")
+        except (MasterError, UnitError) as exc:
+            raise CampaignError(str(exc)) from None
+
+    def _dispersion_fits(self, name: str, d: Dispersion, unit: str | None, kind: str = "Real") -> None:
+        where = f"{self.where}: [dispersions] {name}"
+        if kind in ("Integer", "Boolean") and not d.integral():
+            raise CampaignError(f"{where}: an {kind} parameter, and dist = {d.dist!r} with {d.args} does not "
+                                "draw whole numbers; use dist = 'integer', 'choice' of whole numbers or 'bernoulli'")
+        if kind == "Real" and d.dist in ("constant", "choice") and any(
+                isinstance(v, (str, bool)) for v in d.args.get("values", [d.args.get("value")])):
+            raise CampaignError(f"{where}: a Real parameter, and {d.args} holds a value that is not a number")
+        if d.unit not in (None, ""):
+            si = CONVERSIONS[d.unit][1]
+            if si != (unit or "1"):
+                raise CampaignError(f"{where}: unit = {d.unit!r} is not a unit of {unit or 'a number without unit'}")
 
     def _check(self) -> None:
         spec = self.spec
         for i, case in enumerate(self.cases):
-            for k in case:
-                self._param(k, f"case {self.case_labels[i]}")
-        for k in self.base:
-            self._param(k, "base scenario")
+            for k, v in case.items():
+                self._value(k, v, f"case {self.case_labels[i]}:")
+        for k, v in self.base.items():
+            self._value(k, v, "base scenario:")
         for k, v in spec.constants.items():
-            self._param(k, "[parameters]")
+            self._value(k, v, "[parameters]")
         self.dispersions = {}
         for name, d in spec.dispersions.items():
             if name in PSEUDO:
@@ -320,7 +428,9 @@ class ResolvedCampaign:
                     if d.optional:
                         self.skipped.append(name)
                         continue
-                    raise CampaignError(f"[dispersions] {name} needs {', '.join(missing)} in the system")
+                    raise CampaignError(f"{self.where}: [dispersions] {name} needs {', '.join(missing)} "
+                                        "in the system")
+                self._dispersion_fits(name, d, "rad" if name == "approach.intercept" else "m/s")
             else:
                 if name not in self.variables and d.optional:
                     self.skipped.append(name)
@@ -328,7 +438,8 @@ class ResolvedCampaign:
                     continue
                 var = self._param(name, "[dispersions]")
                 if var.type == "String" and d.dist not in ("constant", "choice"):
-                    raise CampaignError(f"[dispersions] {name} is a String: constant or choice only")
+                    raise CampaignError(f"{self.where}: [dispersions] {name} is a String: constant or choice only")
+                self._dispersion_fits(name, d, var.unit, var.type)
             self.dispersions[name] = d
         written = {"approach.intercept": {"aircraft.x0_rwy", "aircraft.y0_rwy", "aircraft.psi0"},
                    "steady_wind.head": {"wind.wind_speed", "wind.wind_from"},
@@ -337,8 +448,8 @@ class ResolvedCampaign:
             if pseudo in self.dispersions:
                 clash = [t for t in targets if t in self.dispersions and not self.dispersions[t].add]
                 if clash:
-                    raise CampaignError(f"[dispersions] {pseudo} sets {', '.join(clash)}, which is also "
-                                        "dispersed (use add = true to add to it)")
+                    raise CampaignError(f"{self.where}: [dispersions] {pseudo} sets {', '.join(clash)}, "
+                                        "which is also dispersed (use add = true to add to it)")
         # component seeds and sensor biases
         explicit = set(spec.constants) | set(self.dispersions)
         self.seed_params = [f"{c}.seed" for c in self.components

@@ -234,8 +234,11 @@ def _load_class(dotted: str):
     return getattr(importlib.import_module(module), cls)
 
 
-def build_fmu(slave_path: str, dest_dir: Path, cache_dir: Path | None = None) -> Path:
-    """Build one FMU from 'package.module:Class' into dest_dir; return the .fmu path."""
+def build_fmu(slave_path: str, dest_dir: Path, cache_dir: Path | None = None,
+              resources: dict[str, Path] | None = None) -> Path:
+    """Build one FMU from 'package.module:Class' into dest_dir; return the .fmu path.
+    `resources` replaces resource files of the slave's package by name (the gains that
+    `steepland build` designed into dest_dir, rather than the package's own)."""
     cls = _load_class(slave_path)
     package = cls.__module__.split(".")[0]
     vpkg = f"{package}_fmu"
@@ -257,7 +260,7 @@ def build_fmu(slave_path: str, dest_dir: Path, cache_dir: Path | None = None) ->
         ident=ident, vpkg=vpkg, module=module_rel, cls=cls.__name__).encode()
     files["resources/slavemodule.txt"] = entry.encode()
     for src_package, fname in getattr(cls, "resource_files", ()):
-        ref = importlib.resources.files(src_package) / fname
+        ref = (resources or {}).get(fname) or importlib.resources.files(src_package) / fname
         files[f"resources/data/{fname}"] = ref.read_bytes()
     readme = Path(importlib.util.find_spec(package).submodule_search_locations[0]) / "README.md"
     if readme.exists():
@@ -314,11 +317,12 @@ def available_fmus() -> dict[str, str]:
     return found
 
 
-def build_all(dest_dir: Path, only: list[str] | None = None) -> list[Path]:
+def build_all(dest_dir: Path, only: list[str] | None = None,
+              resources: dict[str, Path] | None = None) -> list[Path]:
     dest_dir = Path(dest_dir)
     built = []
     for name, path in available_fmus().items():
         if only and name not in only:
             continue
-        built.append(build_fmu(path, dest_dir))
+        built.append(build_fmu(path, dest_dir, resources=resources))
     return built
