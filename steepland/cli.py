@@ -175,6 +175,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ssp", default="build/steepland.ssp",
                    help="system archive (built if missing, when it is the default one)")
     p.add_argument("--stop", type=_seconds, default=DEFAULT_STOP_TIME, help="time limit per landing, s")
+    p.add_argument("--out", default="results", help="folder for table2.md, table2.csv and its units")
     p.set_defaults(func=_cmd_table2)
 
     p = sub.add_parser("bench", help="time one approach through our master, in-process, libcosim, "

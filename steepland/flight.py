@@ -73,6 +73,15 @@ class Flight(Mapping):
     def to_dataframe(self):
         return self.result.to_dataframe()
 
+    def write_csv(self, path: str | Path) -> Path:
+        """The signals as CSV (time first, then component.variable), and their units in
+        PATH-metadata.json beside it (CSVW: tableSchema.columns[i]["schema:unitText"])."""
+        return self.result.write_csv(path, self.units)
+
+    def write_parquet(self, path: str | Path) -> Path:
+        """The signals as Parquet, each field's unit in its metadata (field.metadata[b"unit"])."""
+        return self.result.write_parquet(path, self.units)
+
 
 def resolve_scenario(scenario, ssp: Path, master: Master | None = None) -> dict:
     """A scenario's values. A name is looked up inside the .ssp: in `master`'s extracted

@@ -186,18 +186,25 @@ class Result:
         import pandas as pd
         return pd.DataFrame({"time": self.time, **self.columns})
 
-    def write_csv(self, path: str | Path) -> Path:
+    def write_csv(self, path: str | Path, units: dict[str, str | None] | None = None) -> Path:
+        """One header row of names, then one row per step. With `units` (column -> unit),
+        a CSVW sidecar PATH-metadata.json gives every column's unit (steepland.units)."""
         path = Path(path)
         names = list(self.columns)
         data = np.column_stack([self.time] + [self.columns[n].astype(float) for n in names])
         header = ",".join(['"time"'] + [f'"{n}"' for n in names])
         np.savetxt(path, data, delimiter=",", header=header, comments="", fmt="%.17g")
+        if units is not None:
+            from .units import write_csv_metadata
+            write_csv_metadata(path, ["time", *names], {"time": "s", **units})
         return path
 
-    def write_parquet(self, path: str | Path) -> Path:
-        import pyarrow as pa
+    def write_parquet(self, path: str | Path, units: dict[str, str | None] | None = None) -> Path:
+        """With `units`, every field carries its unit in its metadata (b"unit")."""
         import pyarrow.parquet as pq
-        table = pa.table({"time": self.time, **self.columns})
+
+        from .units import arrow_table
+        table = arrow_table({"time": self.time, **self.columns}, {"time": "s", **(units or {})})
         table = table.replace_schema_metadata({k: str(v) for k, v in self.meta.items()})
         pq.write_table(table, path)
         return Path(path)

@@ -345,9 +345,8 @@ def worst_landings(crit: dict, runs: np.ndarray, params_json: list[str], count: 
 
 
 def _fmt_p(p) -> str:
-    if p is None or (isinstance(p, float) and math.isnan(p)):
-        return "n/a"
-    return "0" if p == 0 else (f"{p:.3g}" if p >= 1e-3 else f"{p:.2e}")
+    from ..readable import probability   # "< 1e-12", not "7.17e-139"
+    return probability(p)
 
 
 def _ci(ci) -> str:
@@ -458,6 +457,8 @@ def _write_csv(a: dict, path: Path) -> None:
     t = a["_table"]
     keep = [c for c in t.column_names if c != "parameters"]
     pacsv.write_csv(t.select(keep), path)
+    from ..units import write_csv_metadata_of
+    write_csv_metadata_of(path, t.select(keep).schema)   # the units the Parquet fields carry
 
 
 def make_report(out: str | Path, dest: str | Path | None = None, limits: dict | None = None) -> dict:

@@ -180,7 +180,7 @@ class Campaign:
         self.out = Path(out) if out is not None else Path("results") / "campaigns" / self.spec.name
         self.ssp_sha = file_sha256(self.ssp)
         self.varied = self.resolved.varied()
-        self.schema = schema(self.varied, self.spec.record)
+        self.schema = schema(self.varied, self.spec.record, {k: v.unit for k, v in self.resolved.variables.items()})
 
     def identity(self) -> dict:
         text = self.spec.path.read_text() if self.spec.path else json.dumps(self.spec.raw, default=str)

@@ -28,14 +28,23 @@ MANIFEST = "manifest.json"
 TD_FIELDS = ("time", "x_rwy", "y_rwy", "sink_rate", "theta", "phi", "psi")
 
 
-def schema(varied: list[str], record: list[str]) -> pa.Schema:
+#: units of the touchdown record (the aircraft FMU's td_* outputs)
+TD_UNITS = {"time": "s", "x_rwy": "m", "y_rwy": "m", "sink_rate": "m/s", "theta": "rad", "phi": "rad", "psi": "rad"}
+
+
+def schema(varied: list[str], record: list[str], units: dict[str, str | None] | None = None) -> pa.Schema:
+    """The run records' columns; every number carries its unit in its field metadata
+    (b"unit"; "1": dimensionless), `units` giving those of the FMU variables (component.name)."""
+    units = units or {}
+
+    def number(name: str, unit) -> pa.Field:
+        return pa.field(name, pa.float64(), metadata={"unit": unit or "1"} if unit is not False else None)
     fields = [pa.field("run", pa.int64()), pa.field("case", pa.int64()), pa.field("case_label", pa.string()),
               pa.field("status", pa.string()), pa.field("error", pa.string()), pa.field("landed", pa.bool_())]
-    fields += [pa.field(f"td_{k}", pa.float64()) for k in TD_FIELDS]
-    fields += [pa.field("stopped_at", pa.float64()), pa.field("wall_s", pa.float64()),
-               pa.field("worker", pa.string())]
-    fields += [pa.field(f"final.{k}", pa.float64()) for k in record]
-    fields += [pa.field(f"p.{k}", pa.float64()) for k in varied]
+    fields += [number(f"td_{k}", TD_UNITS[k]) for k in TD_FIELDS]
+    fields += [number("stopped_at", "s"), number("wall_s", "s"), pa.field("worker", pa.string())]
+    fields += [number(f"final.{k}", units.get(k, False)) for k in record]
+    fields += [number(f"p.{k}", units.get(k, False)) for k in varied]
     fields += [pa.field("parameters", pa.string())]
     return pa.schema(fields)
 
