@@ -77,7 +77,10 @@ def _cmd_build(args) -> int:
 
 
 def _cmd_design(args) -> int:
+    from .design import GAINS_FILE, GAINS_PATH
     from .design import main as design_main
+    if args.output is None and not GAINS_PATH.parent.is_dir():   # installed, not a checkout
+        args.output = GAINS_FILE   # the current folder: never into the installed package
     return design_main(args)
 
 
@@ -135,7 +138,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("design", help="design the autopilot's filters and control law (writes its gains)")
     p.add_argument("--config", help="design configuration (default: steepland/data/autopilot_design.toml)")
-    p.add_argument("--output", help="gains file (default: fmus/autopilot/autopilot_gains.json)")
+    p.add_argument("--output", help="gains file (default: fmus/autopilot/autopilot_gains.json in a source "
+                                    "checkout, else autopilot_gains.json in the current folder)")
     p.add_argument("--report", action="store_true", help="print eigenvalues and stability margins")
     p.set_defaults(func=_cmd_design)
 

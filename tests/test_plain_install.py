@@ -80,3 +80,14 @@ def test_build_dest_from_another_folder_writes_only_under_dest(installed, tmp_pa
     for fmu in sorted((work / "dest").glob("*.fmu")):
         with zipfile.ZipFile(fmu) as a, zipfile.ZipFile(fmus / fmu.name) as b:
             assert a.read("modelDescription.xml") == b.read("modelDescription.xml"), fmu.name
+
+
+def test_design_writes_into_the_current_folder_when_installed(installed, tmp_path):
+    venv, purelib = installed
+    before = files_under(purelib)
+    r = subprocess.run([str(venv / "bin" / "steepland"), "design"], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert [p.name for p in tmp_path.iterdir()] == ["autopilot_gains.json"]
+    after = files_under(purelib)
+    assert {p for p in after if "__pycache__" not in p.parts} == {p for p in before if "__pycache__" not in p.parts}
