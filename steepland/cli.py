@@ -76,14 +76,19 @@ def _cmd_build(args) -> int:
         print(f"steepland build: unknown FMU {', '.join(unknown)}; known: {', '.join(available_fmus())}",
               file=sys.stderr)
         return 2
-    if names is None or "autopilot" in names:   # the autopilot ships the gains of `steepland design`
-        from .design import run_design, write_gains
-        print(f"designed {write_gains(run_design())}")
-    for path in build_all(Path(args.dest), names):
+    dest = Path(args.dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    data = {}
+    if names is None or "autopilot" in names:   # the autopilot ships the gains designed now, kept in DEST
+        from .design import GAINS_FILE, run_design, write_gains
+        gains_path = write_gains(run_design(), dest / GAINS_FILE)
+        data["autopilot"] = {GAINS_FILE: Path(gains_path).read_bytes()}
+        print(f"designed {gains_path}")
+    for path in build_all(dest, names, data):
         print(f"built {path}")
     if not names:
         from .system_build import build_system
-        print(f"built {build_system(Path(args.dest))}")
+        print(f"built {build_system(dest, Path(args.ssp_dir) if args.ssp_dir else None)}")
     return 0
 
 
@@ -98,7 +103,10 @@ def _cmd_handover(args) -> int:
 
 
 def _cmd_design(args) -> int:
+    from .design import GAINS_FILE, GAINS_PATH
     from .design import main as design_main
+    if args.output is None and not GAINS_PATH.parent.is_dir():   # installed, not a checkout
+        args.output = GAINS_FILE   # the current folder: never into the installed package
     return design_main(args)
 
 
@@ -145,13 +153,17 @@ def build_parser() -> argparse.ArgumentParser:
     parser.set_defaults(debug=False)
     sub = parser.add_subparsers(dest="command", required=True)
 
-    p = sub.add_parser("build", help="build every FMU into build/ (or DEST)")
+    p = sub.add_parser("build", help="build every FMU and the system into build/ (or DEST)",
+                       description="Design the autopilot and build the four FMUs and the system archive "
+                                   "DEST/steepland.ssp; nothing is written outside DEST.")
     p.add_argument("dest", nargs="?", default=None,
-                   help="output folder; with --aircraft build/NAME (default: build)")
+                   help="output folder (default: build; with --aircraft build/NAME)")
     p.add_argument("--fmu", action="append", help="build only this FMU (repeatable)")
     p.add_argument("--aircraft", metavar="NAME|FILE",
                    help="build the four FMUs and the system for this aircraft data set "
                         "(`steepland aircraft` lists them) or data file")
+    p.add_argument("--ssp-dir", help="also write the system's .ssd and .ssv files here (in a checkout, "
+                                     "`--ssp-dir ssp` refreshes the committed copy)")
     p.set_defaults(func=_cmd_build)
 
     p = sub.add_parser("aircraft", help="list the aircraft data sets (name first, one per line)")
@@ -165,7 +177,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("design", help="design the autopilot's filters and control law (writes its gains)")
     p.add_argument("--config", help="design configuration (default: steepland/data/autopilot_design.toml)")
-    p.add_argument("--output", help="gains file (default: fmus/autopilot/autopilot_gains.json)")
+    p.add_argument("--output", help="gains file (default: fmus/autopilot/autopilot_gains.json in a source "
+                                    "checkout, else autopilot_gains.json in the current folder)")
     p.add_argument("--report", action="store_true", help="print eigenvalues and stability margins")
     p.set_defaults(func=_cmd_design)
 
@@ -205,6 +218,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ssp", default="build/steepland.ssp",
                    help="system archive (built if missing, when it is the default one)")
     p.add_argument("--stop", type=_seconds, default=DEFAULT_STOP_TIME, help="time limit per landing, s")
+    p.add_argument("--out", default="results", help="folder for table2.md, table2.csv and its units")
     p.set_defaults(func=_cmd_table2)
 
     p = sub.add_parser("bench", help="time one approach through our master, in-process, libcosim, "
