@@ -157,7 +157,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Design the autopilot and build the four FMUs and the system archive "
                                    "DEST/steepland.ssp; nothing is written outside DEST.")
     p.add_argument("dest", nargs="?", default=None,
-                   help="output folder (default: build; with --aircraft build/NAME)")
+                   help="output folder; with --aircraft build/NAME (default: build)")
     p.add_argument("--fmu", action="append", help="build only this FMU (repeatable)")
     p.add_argument("--aircraft", metavar="NAME|FILE",
                    help="build the four FMUs and the system for this aircraft data set "
