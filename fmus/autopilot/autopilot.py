@@ -288,7 +288,6 @@ class Autopilot:
         self.t_final = math.nan
         self.psi_crab = 0.0
         self.h_hold = 0.0
-        self.h_final0 = 0.0
         self.flare_ctl.reset()
         self.eta_pred = None               # (eta_lat, eta_lon, xi_lat, xi_lon) at X^_k
         self.X_out = None                  # the predicted state the outputs report
@@ -627,14 +626,15 @@ class Autopilot:
         if self.vert_mode == gd.VERT_FLARE and e["x"] - self.flare_shift >= self.flare.x_1:
             self.vert_mode = gd.VERT_FINAL
             self.t_final = t
-            self.h_final0 = e["h"]          # a pure sink-rate command from where the aircraft is
+            # a sink-rate command from where the aircraft is
+            self.flare_ctl.start_final(t, e["h"])
         if self.vert_mode in (gd.VERT_FLARE, gd.VERT_FINAL):
             if e["h"] - self.kin.gear_offset(e["phi"], e["theta"]) <= 0.0:
                 if self.vert_mode == gd.VERT_FLARE:
                     # estimated on the ground before the flare path ended: the sink-rate
                     # command of the final segment starts here (not from a NaN time)
                     self.t_final = t
-                    self.h_final0 = e["h"]
+                    self.flare_ctl.start_final(t, e["h"])
                 self.vert_mode = gd.VERT_TOUCHDOWN
         if self.lat_mode in (gd.LAT_CAPTURE, gd.LAT_TRACK) and e["h"] <= p["decrab_height"] and \
                 self.vert_mode not in (gd.VERT_ARMED, gd.VERT_ALT_HOLD):
@@ -716,14 +716,15 @@ class Autopilot:
             q_d = self.flare.curvature(xs) * xdot / (1.0 + sl * sl)
         else:  # final segment and after the (estimated) touchdown: constant sink rate
             v_td = self.params["touchdown_sink_rate"]
-            h_d = self.h_final0 - v_td * (t - self.t_final)
+            h_d = self.flare_ctl.final_height(t, v_td)
             hdot_d = -v_td
             vg = max(math.hypot(e["vx"], e["vy"]), 1.0)
             gam = -math.asin(min(v_td / vg, 0.5))
         retard = False
         if vm >= gd.VERT_FLARE:
-            h_d = self.flare_ctl.height_command(e["h"], h_d)
-            retard = self.flare_ctl.update_retard(e["h"] - self.kin.gear_offset(e["phi"], e["theta"]))
+            gear = e["h"] - self.kin.gear_offset(e["phi"], e["theta"])
+            h_d = self.flare_ctl.height_command(e["h"], h_d, gear)
+            retard = self.flare_ctl.update_retard(gear)
         self.h_cmd = h_d
         z5 = (-h_d + self.tan_g0 * x) / U0
         z5dot = (-hdot_d + self.tan_g0 * xdot) / U0                         # eq 121

@@ -6,12 +6,14 @@ The LQR law tracks the flare path through feed-forwards computed on the design m
 ground effect, the data set's mass, derivatives and lags) and has no integrator: any
 persistent extra lift (ground effect, a lighter aircraft, a lift-curve slope above the
 model's) leaves a steady height error, and with a 0.0104 final path slope every 0.1 m of
-it moves the touchdown about 10 m. Three additions, each with its constant in
+it moves the touchdown about 10 m. The additions, each with its constant in
 steepland/data/autopilot_design.toml [guidance]:
 
 * integral action on the flare-path error: the height command is moved against the
   integrated error h - h_d, `flare_integral_rate` (1/s) times the integral, limited to
-  +-`flare_integral_limit` m (anti-windup);
+  +-`flare_integral_limit` m (anti-windup), integrating only below
+  `flare_integral_gear_height` of estimated gear height, in the ground cushion where the
+  lift bias it is for appears (over the whole flare it wound up on the pull-up's lag);
 * the optimal gust feed-forward of the LQR design, `flare_gust_feedforward` times, in
   the flare only, low-passed with `flare_gust_time_constant_s`: the filter takes the ground-effect lift for an updraft (its w-gust
   estimate reaches -1 m/s over the runway) and the feed-forward of that estimate is a
@@ -22,7 +24,10 @@ steepland/data/autopilot_design.toml [guidance]:
   follows the estimated airspeed, so the elevator alone holds the path while the
   aircraft slows (the law otherwise holds approach thrust into the ground cushion),
   down to `flare_retard_speed_drop` below the approach speed, which the throttle then
-  holds.
+  holds;
+* a bumpless final segment: the constant sink-rate ramp starts where the aircraft is
+  with the integral's shift added back, so that the height command does not step when
+  the flare path hands over.
 
 A constant of 0 switches its addition off.
 """
@@ -37,6 +42,7 @@ class FlareControl:
         self.T = float(T)
         self.k_int = float(guidance.get("flare_integral_rate", 0.0))
         self.int_limit = float(guidance.get("flare_integral_limit", 0.0))
+        self.int_gear_height = float(guidance.get("flare_integral_gear_height", 0.0))
         self.gust_ff = float(guidance.get("flare_gust_feedforward", 0.0))
         self.gust_tau = float(guidance.get("flare_gust_time_constant_s", 0.0))
         self.retard_height = float(guidance.get("flare_retard_gear_height", 0.0))
@@ -49,13 +55,30 @@ class FlareControl:
         self.retard = False        # latched once the gear is below the retard height
         self.gust_lp = 0.0         # low-passed gust feed-forward command (rad, etc.)
         self.speed_floor = False   # retarded down to the lowest airspeed allowed
+        self.h_ramp = math.nan     # m: the final segment's height command at t_ramp
+        self.t_ramp = math.nan
 
-    def height_command(self, h: float, h_d: float) -> float:
-        """The path's height h_d corrected by the integral action (h the estimate)."""
+    def start_final(self, t: float, h: float) -> None:
+        """The final segment's ramp starts at the estimated height h: with the integral
+        action's shift added back, so that the height command does not step (the
+        integral keeps what it learnt, the command starts where the aircraft is)."""
+        self.h_ramp, self.t_ramp = h + self.k_int * self.integral, t
+
+    def final_height(self, t: float, v_td: float) -> float:
+        """The final segment's height command at t: the ramp at the sink rate v_td."""
+        return self.h_ramp - v_td * (t - self.t_ramp)
+
+    def height_command(self, h: float, h_d: float, gear_height: float) -> float:
+        """The path's height h_d corrected by the integral action (h the estimate). It
+        integrates only below `flare_integral_gear_height` of estimated gear height (0:
+        the whole flare): the lift bias it is for grows in the ground cushion, and above
+        it the error it would integrate is the pull-up's transient lag, whose windup
+        carried the aircraft 0.5 m above the path to the runway (docs sec. 8.1)."""
         if self.k_int <= 0.0:
             return h_d
         bound = self.int_limit / self.k_int
-        self.integral = min(max(self.integral + (h - h_d) * self.T, -bound), bound)
+        if self.int_gear_height <= 0.0 or gear_height <= self.int_gear_height:
+            self.integral = min(max(self.integral + (h - h_d) * self.T, -bound), bound)
         return h_d - self.k_int * self.integral
 
     def update_retard(self, gear_height: float) -> bool:

@@ -1,0 +1,70 @@
+"""The flare's additions to the LQR law (fmus/autopilot/flare_control.py, docs/autopilot.md
+sec. 8.1): the integral action works in the ground cushion only, the final segment starts
+without a step in the height command, and the law's touchdown precision without turbulence."""
+
+from __future__ import annotations
+
+import statistics
+
+import pytest
+
+from steepland.closed_loop import Scenario, fly
+from steepland_autopilot.autopilot import load_gains
+from steepland_autopilot.flare_control import FlareControl
+
+
+def _control() -> FlareControl:
+    return FlareControl(load_gains()["guidance"], 0.1)
+
+
+def test_integral_acts_only_in_the_ground_cushion():
+    c = _control()
+    top = c.int_gear_height
+    assert 0.0 < top < c.retard_height + 1e-9
+    # above the cushion: a 1 m error (the pull-up's lag) is not integrated
+    for _ in range(50):
+        assert c.height_command(31.0, 30.0, top + 5.0) == 30.0
+    assert c.integral == 0.0
+    # in it: 1 m above the path for 2 s lowers the command by k 1 m 2 s
+    for _ in range(20):
+        cmd = c.height_command(4.0, 3.0, top - 1.0)
+    assert cmd == pytest.approx(3.0 - c.k_int * 2.0, rel=1e-9)
+    # anti-windup: never more than the limit
+    for _ in range(10_000):
+        cmd = c.height_command(14.0, 3.0, top - 1.0)
+    assert cmd == pytest.approx(3.0 - c.int_limit, rel=1e-12)
+
+
+def test_final_segment_starts_where_the_aircraft_is():
+    c = _control()
+    for _ in range(30):
+        c.height_command(2.5, 2.0, 1.0)           # learnt: 0.5 m too high for 3 s
+    c.start_final(100.0, 2.4)
+    cmd0 = c.height_command(2.4, c.final_height(100.0, 0.64), 1.2)
+    assert abs(cmd0 - 2.4) < 0.05 * c.k_int      # no step (but this sample's integration)
+    # then the ramp descends at the sink rate
+    h1 = c.final_height(101.0, 0.64)
+    assert h1 - c.final_height(100.0, 0.64) == pytest.approx(-0.64)
+
+
+def test_lands_near_the_aim_point_without_turbulence_over_ground_effect():
+    """The precision the law is for (docs/autopilot.md sec. 8.2), in calm air without
+    turbulence, every sensor error on: over 3 seeds with nominal ground effect the touchdown
+    lies within 60 m of the aim point with a seed spread under 20 m (Table 2's no-turbulence
+    rows, 5 seeds through the FMI master: 3.7-23.2 m), and without ground effect and with
+    1.5 x of it it stays within 80 m of the aim (the first law: 417 / 728 / 917 m)."""
+    aim = load_gains()["guidance"]["flare_aim_x"]
+    calm = dict(wind_speed=0.0, turbulence_level=0)
+    xs, sinks = [], []
+    for s in (1, 2, 3):
+        f = fly(Scenario(seed=s, sensor_seed=s, **calm)).figures()
+        assert f["happened"]
+        xs.append(f["x"])
+        sinks.append(f["sink_rate"])
+    assert abs(statistics.fmean(xs) - aim) < 60.0, xs
+    assert statistics.stdev(xs) < 20.0, xs
+    assert all(0.3 < v < 0.9 for v in sinks), sinks
+    for ge in (0.0, 1.5):
+        f = fly(Scenario(seed=1, sensor_seed=1, ground_effect=ge, **calm)).figures()
+        assert f["happened"] and abs(f["x"] - aim) < 80.0, (ge, f["x"])
+        assert 0.2 < f["sink_rate"] < 1.0, (ge, f["sink_rate"])
