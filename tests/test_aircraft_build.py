@@ -94,7 +94,11 @@ def test_the_md11_autopilot_is_designed_by_the_pipeline_and_stable():
     for axis in ("lateral", "longitudinal"):
         assert all(s["max_eig"] < 1.0 for s in g[axis]["filter"]["gains"].values())
     # no hand tuning: the default configuration's weights (there is no md11_design.toml)
-    assert g["guidance"]["flare_aim_x"] == 340.0
+    import tomllib
+    from steepland.design.pipeline import DEFAULT_CONFIG
+    with open(DEFAULT_CONFIG, "rb") as f:
+        default_aim = tomllib.load(f)["guidance"]["flare_aim_x"]
+    assert g["guidance"]["flare_aim_x"] == default_aim
 
 
 def test_a_design_file_beside_the_data_overrides_the_default_weights(tmp_path):
