@@ -41,13 +41,12 @@ import tempfile
 import time
 from pathlib import Path
 
+from revision import package_at
+
 from steepland.aircraft_data import load, load_tables
 from steepland_aircraft.fmu import INPUTS
 from steepland_aircraft.model import Air, Commands
 from steepland_aircraft.trim import trim
-
-from revision import package_at
-
 
 GAMMA6 = math.radians(-6.0)
 START = {"x0_rwy": -3000.0, "height0": 300.0, "airspeed0": 61.73, "gamma0": GAMMA6}

@@ -45,6 +45,7 @@ from pathlib import Path
 
 from steepland.bench import load_package
 
+
 class Probe:
     """Durations (ns) of one component's FMI calls by kind, from its first doStep on
     (instantiation and initialization are not part of a step)."""
@@ -154,14 +155,14 @@ def measure(masters: dict, values: dict, stop: float, repeat: int, record) -> tu
     for _ in range(repeat):
         for name, (pkg, path) in masters.items():
             clock: dict[str, float] = {}
-            cpu, n_steps, end = run_once(pkg, path, values[name], stop, lambda inst: _clocked(inst, clock), record)
+            cpu, n_steps, end = run_once(pkg, path, values[name], stop, lambda inst, clock=clock: _clocked(inst, clock), record)
             whole[name].append((end - clock["first"]) / n_steps * 1e6)
             setup[name].append((cpu - (end - clock["first"])) * 1e3)
             probes: dict[str, Probe] = {}
-            run_once(pkg, path, values[name], stop, lambda inst: _timed(inst, probes), record)
+            run_once(pkg, path, values[name], stop, lambda inst, probes=probes: _timed(inst, probes), record)
             calls[name].append(probes)
             clock: dict[str, float] = {}
-            _, _, end = run_once(pkg, path, values[name], stop, lambda inst: _null(inst, clock), record)
+            _, _, end = run_once(pkg, path, values[name], stop, lambda inst, clock=clock: _null(inst, clock), record)
             alone[name].append((end - clock["first"]) / n_steps * 1e6)  # from the first (no-op) doStep on
     comps = list(calls[next(iter(masters))][0])
     io_kinds = {f"{d}{t}" for d in ("get", "set") for t in ("Real", "Integer", "Boolean")}

@@ -54,7 +54,7 @@ def _count(text: str) -> int:
 
 
 def _cmd_build(args) -> int:
-    from .fmi.builder import build_all, available_fmus
+    from .fmi.builder import available_fmus, build_all
     if args.aircraft:   # one data file drives the four FMUs and the system
         from .aircraft_build import build_aircraft
         if args.fmu:

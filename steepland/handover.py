@@ -131,6 +131,7 @@ def start_parameters(gains: dict) -> dict:
 def handover(dest, aircraft: str = "b737") -> list[Path]:
     """Write the kit into dest; return the files written."""
     from fmpy import read_model_description
+
     from .fmi.builder import FMUS, build_fmu
     path = aircraft_data.resolve(aircraft)
     name = aircraft_data.read_meta(path)["aircraft"]

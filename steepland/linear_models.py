@@ -331,7 +331,7 @@ def _identify(model: LinearModel) -> list[Mode]:
         p0 = P[:, zi[0]]
         owners = [states[k] for k in np.argsort(-p0, kind="stable") if p0[k] > 0.5][:len(zi)]
         owners.sort(key=states.index)
-        for j, i in enumerate(zi):
+        for j in range(len(zi)):
             if j < len(owners):
                 s = owners[j]
                 e = np.zeros(len(states))

@@ -359,7 +359,7 @@ class Master:
                 v = cast(value)
             except (TypeError, ValueError):
                 raise MasterError(f"parameter {key} = {value!r}: not a {port.type}") from None
-            self._call(comp, f"setting {port.name}", 0.0, lambda: comp.fmu.set_value(port, v))
+            self._call(comp, f"setting {port.name}", 0.0, lambda comp=comp, port=port, v=v: comp.fmu.set_value(port, v))
 
     def _call(self, comp: Component, what: str, t: float, fn):
         try:

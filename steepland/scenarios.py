@@ -51,7 +51,8 @@ class Scenario:
     def parameters(self, gains: dict | None = None) -> dict[str, object]:
         """The parameter set; gains: the autopilot's whose eq 111 and glideslope capture
         place the start (None: the B-737's, fmus/autopilot/autopilot_gains.json)."""
-        from .closed_loop import Scenario as LoopScenario, initial_state
+        from .closed_loop import Scenario as LoopScenario
+        from .closed_loop import initial_state
 
         wind_speed = WIND if self.wind else 0.0
         wind_from = WIND_FROM[self.wind] if self.wind else 0.0

@@ -14,8 +14,6 @@ import math
 import sys
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).parent))
 from fmi_host import Host  # noqa: E402
 
@@ -87,10 +85,11 @@ def matrix(fmu_path: str, run, names) -> list[dict]:
 
 
 def main() -> None:
+    import tempfile
+
     from steepland.closed_loop import Scenario, fly
     from steepland.fmi.builder import FMUS, build_fmu
     from steepland_autopilot.autopilot import MEAS_NAMES
-    import tempfile
 
     with tempfile.TemporaryDirectory() as d:
         fmu = str(build_fmu(FMUS["autopilot"], Path(d)))

@@ -95,6 +95,7 @@ def test_the_md11_autopilot_is_designed_by_the_pipeline_and_stable():
         assert all(s["max_eig"] < 1.0 for s in g[axis]["filter"]["gains"].values())
     # no hand tuning: the default configuration's weights (there is no md11_design.toml)
     import tomllib
+
     from steepland.design.pipeline import DEFAULT_CONFIG
     with open(DEFAULT_CONFIG, "rb") as f:
         default_aim = tomllib.load(f)["guidance"]["flare_aim_x"]

@@ -21,10 +21,9 @@ import textwrap
 from pathlib import Path
 
 import numpy as np
+from fmi_host import HIDE_STEEPLAND, write_csv
 from fmpy import read_model_description, simulate_fmu
 from fmpy.util import read_csv, read_ref_opt_file, validate_result
-
-from fmi_host import HIDE_STEEPLAND, write_csv
 
 HERE = Path(__file__).resolve().parents[1] / "fmus" / "aircraft"
 IN_CSV = HERE / "steepland_aircraft_in.csv"

@@ -7,12 +7,23 @@ from __future__ import annotations
 import math
 
 import pytest
-
 from fmi_host import Host
+
 from steepland.aircraft_data import load
 from steepland_aircraft import dispersion
-from steepland_aircraft.model import (ELEV, N_STATE, THETA, THR, THRUST, U, W, Air, Aircraft,
-                                      Airframe, Commands)
+from steepland_aircraft.model import (
+    ELEV,
+    N_STATE,
+    THETA,
+    THR,
+    THRUST,
+    Air,
+    Aircraft,
+    Airframe,
+    Commands,
+    U,
+    W,
+)
 from steepland_aircraft.trim import TrimError, trim
 
 DATA = load()
@@ -171,7 +182,7 @@ def test_fmu_declares_every_parameter_with_its_limits(built_fmu):
     h = Host(built_fmu("aircraft"), "decl")
     md = {v.name: v for v in h.md.modelVariables}
     nominal = dispersion.nominal(DATA)
-    for name, unit, _, (lo, hi), _ in dispersion.PARAMETERS:
+    for name, _unit, _, (lo, hi), _ in dispersion.PARAMETERS:
         v = md[name]
         assert v.causality == "parameter" and v.variability == "fixed"
         assert float(v.min) == lo and float(v.max) == hi and float(v.start) == nominal[name]

@@ -10,10 +10,11 @@ import textwrap
 
 import numpy as np
 import pytest
+from fmi_host import HIDE_STEEPLAND, Host
 from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
-from fmi_host import HIDE_STEEPLAND, Host
 from steepland.aircraft_data import load
 from steepland_aircraft.model import Air, Commands
 from steepland_aircraft.vehicle import Vehicle
@@ -132,14 +133,14 @@ def test_bad_input_gives_fmi2error_naming_it(built_fmu, name, value):
     h.start(**START)
     h.fmu.doStep(0.0, 0.05)
     h.fmu.setReal([h.vr[name]], [value])
-    with pytest.raises(Exception) as err:
+    with pytest.raises(FMICallException) as err:
         h.fmu.doStep(0.05, 0.05)
     assert "status 3" in str(err.value)  # fmi2Error, not fatal
     errors = [m for s, m in h.messages if s == 3]
     assert errors and name in errors[-1] and repr(value) in errors[-1]
     # FMI 2.0: after fmi2Error the instance only allows fmi2FreeInstance; every other call
     # is refused with a logged reason that repeats the first error, and nothing crashes
-    with pytest.raises(Exception) as err:
+    with pytest.raises(FMICallException) as err:
         h.fmu.setReal([h.vr[name]], [0.0])
     assert "status 3" in str(err.value)
     assert "failed earlier" in h.messages[-1][1] and name in h.messages[-1][1]
@@ -148,7 +149,7 @@ def test_bad_input_gives_fmi2error_naming_it(built_fmu, name, value):
 
 def test_bad_parameter_is_refused_at_initialization(built_fmu):
     h = Host(built_fmu("aircraft"), "badparam")
-    with pytest.raises(Exception) as err:
+    with pytest.raises(FMICallException) as err:
         h.start(**{**START, "airspeed0": math.nan})
     assert "status 3" in str(err.value)
     assert any("airspeed0" in m for s, m in h.messages if s == 3)
@@ -158,7 +159,7 @@ def test_bad_parameter_is_refused_at_initialization(built_fmu):
 def test_wrong_communication_step_is_refused(built_fmu):
     h = Host(built_fmu("aircraft"), "step")
     h.start(**START)
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException):
         h.fmu.doStep(0.0, 0.1)
     assert any("fixed" in m for s, m in h.messages if s == 3)
     h.fmu.freeInstance()
@@ -169,7 +170,7 @@ def test_a_start_with_the_gear_on_or_below_the_runway_is_refused(built_fmu, heig
     """The main gear is 1.16 m below the CG (and lower with the nose up): a CG at 1.0 or 1.1 m
     puts it at or below the runway. Refused at initialization, naming height0 and its value."""
     h = Host(built_fmu("aircraft"), "low")
-    with pytest.raises(Exception) as err:
+    with pytest.raises(FMICallException) as err:
         h.start(**{**START, "height0": height0})
     assert "status 3" in str(err.value)
     errors = [m for s, m in h.messages if s == 3]

@@ -18,8 +18,9 @@ DATA = load()
 GAMMA6 = math.radians(-6.0)
 
 
-def fly(seconds, cmd_of_t=lambda t: Commands(), air=Air(), substeps=1, trim_air=None,
+def fly(seconds, cmd_of_t=lambda t: Commands(), air=None, substeps=1, trim_air=None,
         airspeed=61.73, gamma=GAMMA6):
+    air = air or Air()
     veh = Vehicle.trimmed(DATA, airspeed, gamma, 0.0, (-3000.0, 0.0, -400.0),
                           trim_air or Air(), substeps)
     out = [veh.outputs(air, Commands())]

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fmpy import read_model_description
+from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
 from steepland.closed_loop import Scenario, fly
@@ -128,7 +129,7 @@ def test_fmu_refuses_a_bad_parameter(host):
     h.fmu.setupExperiment(startTime=0.0)
     h.fmu.enterInitializationMode()
     h.fmu.setReal([h.vr["el_antenna_x"]], [4000.0])    # beyond the azimuth antenna
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException):
         h.fmu.exitInitializationMode()
     assert any("el_antenna_x" in msg for _, msg in h.messages)
 

@@ -20,11 +20,11 @@ import textwrap
 from pathlib import Path
 
 import numpy as np
+from fmi_host import HIDE_STEEPLAND, write_csv
 from fmpy import read_model_description, simulate_fmu
 from fmpy.util import read_csv, read_ref_opt_file, validate_result
-from fmi_host import HIDE_STEEPLAND, write_csv
 
-from steepland_autopilot.autopilot import Autopilot, FLAG_NAMES, MEAS_NAMES
+from steepland_autopilot.autopilot import FLAG_NAMES, MEAS_NAMES, Autopilot
 
 HERE = Path(__file__).resolve().parents[1] / "fmus" / "autopilot"
 IN_CSV = HERE / "steepland_autopilot_in.csv"

@@ -7,7 +7,7 @@ import zipfile
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-from steepland.fmi.builder import available_fmus, build_all, build_fmu, FMUS
+from steepland.fmi.builder import FMUS, available_fmus, build_all, build_fmu
 
 
 def test_same_sources_give_the_same_bytes(tmp_path):

@@ -9,14 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_master import SCENARIO, _types
 
 from steepland.crosscheck import run_libcosim_in_subprocess
 from steepland.fmi.builder import available_fmus
 from steepland.master import Master
 from steepland.ssp.pack import pack, system_files
 from steepland.ssp.system import COMPONENTS, ssv_text
-
-from test_master import SCENARIO, _types
 
 pytest.importorskip("libcosimpy")
 

@@ -19,9 +19,8 @@ import importlib.util
 import numpy as np
 import pytest
 
-from steepland.master import Master, read_scenario
-
 from steepland.ecos_run import run_ecos_in_subprocess
+from steepland.master import Master, read_scenario
 
 # not imported here: its library needs LD_LIBRARY_PATH from the start of the process
 if importlib.util.find_spec("ecospy") is None:

@@ -7,9 +7,8 @@ from __future__ import annotations
 import ctypes
 
 import pytest
-from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions
-
 from fmi_host import Host
+from fmpy.fmi2 import fmi2CallbackFunctions
 
 OK, WARNING, ERROR = 0, 1, 3
 

@@ -23,9 +23,8 @@ def test_rss_growth_over_1000_cycles_is_below_half_a_mib(built_fmu, name):
 def test_a_reused_instance_carries_its_own_name(built_fmu):
     import ctypes
 
-    from fmpy.fmi2 import fmi2CallbackFunctions
-
     from fmi_host import Host
+    from fmpy.fmi2 import fmi2CallbackFunctions
 
     h = Host(built_fmu("wind"), "first")
     f = h.fmu._functions

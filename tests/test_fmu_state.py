@@ -12,8 +12,8 @@ import zlib
 
 import numpy as np
 import pytest
-
 from fmi_host import Host
+
 from steepland.runtime import state_codec
 
 ERROR = 3

@@ -10,7 +10,7 @@ import pytest
 
 from steepland.aircraft_data import load, load_tables
 from steepland_aircraft.ground_effect import GroundEffect
-from steepland_aircraft.model import Air, Aircraft, Airframe, Commands, N_STATE, THETA, U, W, Z
+from steepland_aircraft.model import N_STATE, THETA, Air, Aircraft, Airframe, Commands, U, W, Z
 from steepland_aircraft.vehicle import SUBSTEPS, Vehicle
 
 TABLES = load_tables()

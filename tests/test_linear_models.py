@@ -17,8 +17,13 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from steepland import linear_models as lm
-from steepland.linear_models import (LinearModel, approx_trim, lateral_model, longitudinal_model,
-                                     stability_axes)
+from steepland.linear_models import (
+    LinearModel,
+    approx_trim,
+    lateral_model,
+    longitudinal_model,
+    stability_axes,
+)
 
 G = 9.80665
 U0 = 61.73
@@ -198,7 +203,7 @@ def test_lateral_model_satisfies_eqs_1_to_3():
         dsp = 1.73 * dA
         ba, pa, ra = beta + w[0], (p + w[1]) * b / (2 * U0), (r + w[2]) * b / (2 * U0)
 
-        def coef(C, k_beta=None):
+        def coef(C, k_beta=None, ba=ba, pa=pa, ra=ra, dA=dA, dsp=dsp, dR=dR):
             return ((k_beta if k_beta is not None else st[f"{C}_beta"]) * ba + st[f"{C}_p"] * pa
                     + st[f"{C}_r"] * ra + st[f"{C}_da"] * dA + st[f"{C}_dsp"] * dsp + st[f"{C}_dr"] * dR)
 

@@ -95,7 +95,7 @@ def _rezip(src: Path, dst: Path, edit):
 def test_refuses_entries_outside_the_extraction_folder(open_loop_ssp, tmp_path):
     ssp, _, _ = open_loop_ssp
     for evil in ("../escape.txt", "/abs/escape.txt", "a/../../escape.txt"):
-        bad = _rezip(ssp, tmp_path / "bad.ssp", lambda f: {**f, evil: b"x"})
+        bad = _rezip(ssp, tmp_path / "bad.ssp", lambda f, evil=evil: {**f, evil: b"x"})
         with pytest.raises(ArchiveError, match="outside"):
             Master(bad)
     assert not (tmp_path / "escape.txt").exists()

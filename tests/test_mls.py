@@ -7,9 +7,17 @@ import math
 import numpy as np
 import pytest
 
-from steepland.mls import (MlsGeometry, mls_coverage, mls_position, mls_position_runway,
-                           mls_signal_rates, mls_signals, mls_to_runway, runway_to_mls,
-                           velocity_runway_to_mls)
+from steepland.mls import (
+    MlsGeometry,
+    mls_coverage,
+    mls_position,
+    mls_position_runway,
+    mls_signal_rates,
+    mls_signals,
+    mls_to_runway,
+    runway_to_mls,
+    velocity_runway_to_mls,
+)
 
 DEG = math.pi / 180.0
 PAPER = MlsGeometry.from_runway()

@@ -15,8 +15,11 @@ import pytest
 from steepland.closed_loop import Scenario, fly
 from steepland.design import run_design
 from steepland_autopilot.autopilot import MEAS_NAMES, Autopilot
-from steepland_autopilot.innovation_gate import (GATE_SIGMA, MAX_CONSECUTIVE_REJECTIONS, MEAS_LIMITS,
-                                                 WARMUP_SAMPLES)
+from steepland_autopilot.innovation_gate import (
+    GATE_SIGMA,
+    MAX_CONSECUTIVE_REJECTIONS,
+    MEAS_LIMITS,
+)
 from steepland_mls_sensors.outliers import CHANNELS
 from steepland_mls_sensors.sensors import INPUTS as SENSOR_INPUTS
 from steepland_mls_sensors.sensors import OUTPUT_NAMES, SensorModel

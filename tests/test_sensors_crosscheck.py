@@ -12,9 +12,9 @@ import os
 from pathlib import Path
 
 import numpy as np
+from fmi_host import write_csv
 from fmpy import read_model_description, simulate_fmu
 from fmpy.util import read_csv, read_ref_opt_file, validate_result
-from fmi_host import write_csv
 
 from steepland_mls_sensors.sensors import INPUT_NAMES, OUTPUT_NAMES
 

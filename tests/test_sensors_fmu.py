@@ -11,8 +11,13 @@ import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
 from fmpy.validation import validate_fmu
 
 from steepland_mls_sensors.sensors import INPUT_NAMES, INPUTS, OUTPUT_NAMES, SensorModel
@@ -58,8 +63,9 @@ class Instance:
         self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
         try:
-            from fmpy.logging import addLoggerProxy
             from ctypes import byref
+
+            from fmpy.logging import addLoggerProxy
             addLoggerProxy(byref(self._cb))
         except Exception:  # pragma: no cover - fmpy without its native logging helper
             pass

@@ -17,8 +17,13 @@ import numpy as np
 import pytest
 from fmpy import calloc, extract, free, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
 from fmpy.util import read_csv, read_ref_opt_file, write_csv
 from fmpy.validation import validate_fmu
 
@@ -320,6 +325,7 @@ if __name__ == "__main__":
     if "--regenerate" not in sys.argv:
         sys.exit(__doc__)
     import tempfile
+
     from steepland.fmi.builder import FMUS, build_fmu
     with tempfile.TemporaryDirectory() as tmp:
         regenerate(str(build_fmu(FMUS["wind"], Path(tmp))))

@@ -690,7 +690,7 @@ def derive():
     ds.add("b", b * FT, "m", f"{P.jsb}: <metrics> wingspan {b:.2f} ft")
     ds.add("cbar", c * FT, "m", f"{P.jsb}: <metrics> chord {c:.2f} ft (mean aerodynamic chord)")
     g = contacts[right]
-    mains = f"'Left/Right Main Gear'" if left == "Left Main Gear" else f"'{left}'/'{right}'"
+    mains = "'Left/Right Main Gear'" if left == "Left Main Gear" else f"'{left}'/'{right}'"
     gear_src = (f"{P.jsb}: <ground_reactions> contact {mains} at structural "
                 f"({g[0]:g}, +/-{g[1]:g}, {g[2]:g}) in (JSBSim contact point = bottom of the tyre, strut uncompressed), "
                 f"minus the trim CG ({cg[0]:.2f}, {cg[1]:.2f}, {cg[2]:.2f}) in, structural->body axes")
@@ -915,7 +915,7 @@ def derive():
                 f"JSBSim's thrust = idle + (max - idle) * throttle^2")
     ds.add("thrust_max", t_max, "N", f"{eng_src2}; throttle 1")
     ds.add("thrust_idle", t_idle, "N", f"{eng_src2}; throttle 0")
-    ds.add("thrust_trim", t_trim, "N", f"JSBSim trim thrust, " + ("both engines" if n_eng == 2 else f"all {n_eng} engines")
+    ds.add("thrust_trim", t_trim, "N", "JSBSim trim thrust, " + ("both engines" if n_eng == 2 else f"all {n_eng} engines")
            + f" (propulsion/engine[i]/thrust-lbs), "
            f"throttle {thr_trim:.5f}")
     ds.add("engine_time_constant", 1.0 / PAPER_ENGINE_POLE, "s",

@@ -32,7 +32,7 @@ def _value(text: str):
     try:
         return float(text)
     except ValueError:
-        raise SystemExit(f"--set: {text!r} is not a number")
+        raise SystemExit(f"--set: {text!r} is not a number") from None
 
 
 def landing(row: int, seed: int, overrides: dict) -> dict:

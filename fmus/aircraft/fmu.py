@@ -7,10 +7,9 @@ import math
 import operator
 import os
 
-from steepland.aircraft_data import data_file_in
+from steepland.aircraft_data import data_file_in, read_meta
 from steepland.aircraft_data import load as load_aircraft_data
 from steepland.aircraft_data import load_tables as load_aircraft_tables
-from steepland.aircraft_data import read_meta
 from steepland.runtime.errors import ModelInputError
 from steepland.runtime.slave import Fmi2Slave
 
@@ -18,7 +17,7 @@ from . import dispersion
 from .ground_effect import NOMINAL_SCALE
 from .model import THETA, Air, _air_tuple
 from .trim import TrimError
-from .vehicle import OUTPUT_NAMES, SUBSTEPS, Vehicle
+from .vehicle import SUBSTEPS, Vehicle
 
 DATA_FILE = "b737_landing.toml"
 

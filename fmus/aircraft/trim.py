@@ -7,8 +7,27 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .model import (ELEV, N_STATE, PHI, PSI, Q, STAB, THETA, THR, THRUST, U, V, W, X, Y, Z,
-                    Air, Aircraft, Commands, euler_to_dcm)
+from .model import (
+    ELEV,
+    N_STATE,
+    PHI,
+    PSI,
+    STAB,
+    THETA,
+    THR,
+    THRUST,
+    Air,
+    Aircraft,
+    Commands,
+    Q,
+    U,
+    V,
+    W,
+    X,
+    Y,
+    Z,
+    euler_to_dcm,
+)
 
 
 class TrimError(ValueError):
@@ -82,7 +101,7 @@ def trim(ac: Aircraft, airspeed: float, gamma: float, psi: float = 0.0,
         return np.array([d[U] / 9.80665, d[W] / 9.80665, d[Q]]), s, c, d
 
     it = 0
-    for it in range(1, max_iter + 1):
+    for it in range(1, max_iter + 1):  # noqa: B007 (the count is returned in Trim)
         r, s, c, d = residual(x)
         if np.max(np.abs(r)) < tol:
             break

@@ -10,8 +10,28 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from .model import (AIL, ELEV, G0, PHI, PSI, RUD, STAB, THETA, THR, THRUST, U, V, W, X, Y, Z, P, Q, R,
-                    Air, Aircraft, Airframe, Commands, _air_tuple, _cmd_tuple, euler_to_dcm)
+from .model import (
+    G0,
+    PHI,
+    PSI,
+    THETA,
+    Air,
+    Aircraft,
+    Airframe,
+    Commands,
+    P,
+    Q,
+    R,
+    U,
+    V,
+    W,
+    X,
+    Y,
+    Z,
+    _air_tuple,
+    _cmd_tuple,
+    euler_to_dcm,
+)
 from .trim import Trim, trim
 
 _atan2, _hypot = math.atan2, math.hypot

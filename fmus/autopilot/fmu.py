@@ -8,8 +8,18 @@ import os
 from steepland.runtime.errors import ModelInputError
 from steepland.runtime.slave import Fmi2Slave
 
-from .autopilot import (BOOL_PARAMETERS, COMMAND_OUTPUTS, ESTIMATE_OUTPUTS, FLAG_INPUTS, GAINS_FILE,
-                        MEAS_INPUTS, MEAS_NAMES, PARAMETERS, Autopilot, load_gains)
+from .autopilot import (
+    BOOL_PARAMETERS,
+    COMMAND_OUTPUTS,
+    ESTIMATE_OUTPUTS,
+    FLAG_INPUTS,
+    GAINS_FILE,
+    MEAS_INPUTS,
+    MEAS_NAMES,
+    PARAMETERS,
+    Autopilot,
+    load_gains,
+)
 
 #: start values of the measurement inputs: a consistent sample of the default scenario's
 #: level flight before localizer capture (any finite values would do: the filters start

@@ -27,7 +27,13 @@ from steepland.mls import MlsGeometry, mls_coverage, mls_signal_rates, mls_signa
 from steepland.runtime.errors import ModelInputError
 from steepland_mls_sensors import table1 as T
 from steepland_mls_sensors.error_model import (
-    BIAS_CHANNELS, NOISE_CHANNELS, draw_biases, error_streams, misalignment_matrix, scale_factors)
+    BIAS_CHANNELS,
+    NOISE_CHANNELS,
+    draw_biases,
+    error_streams,
+    misalignment_matrix,
+    scale_factors,
+)
 from steepland_mls_sensors.outliers import GROUPS as OUTLIER_GROUPS
 from steepland_mls_sensors.outliers import OutlierInjector
 

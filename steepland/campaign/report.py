@@ -345,7 +345,7 @@ def worst_landings(crit: dict, runs: np.ndarray, params_json: list[str], count: 
 
 
 def _fmt_p(p) -> str:
-    from ..readable import probability   # "< 1e-12", not "7.17e-139"
+    from ..readable import probability  # "< 1e-12", not "7.17e-139"
     return probability(p)
 
 

@@ -10,8 +10,16 @@ docs/autopilot.md has the derivations and the readings of the paper.
 
 from __future__ import annotations
 
-from .pipeline import (DEFAULT_CONFIG, GAINS_FILE, GAINS_PATH, Design, gains_dict, load_config,
-                       run_design, write_gains)
+from .pipeline import (
+    DEFAULT_CONFIG,
+    GAINS_FILE,
+    GAINS_PATH,
+    Design,
+    gains_dict,
+    load_config,
+    run_design,
+    write_gains,
+)
 
 __all__ = ["DEFAULT_CONFIG", "GAINS_FILE", "GAINS_PATH", "Design", "gains_dict", "load_config",
            "run_design", "write_gains", "main"]

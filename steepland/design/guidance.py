@@ -15,7 +15,6 @@ runtime needs only numpy matrix-vector products.
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from .models import DesignPoint

@@ -35,8 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from steepland.aircraft_data import load as load_aircraft_data
-from steepland.linear_models import (G0, LinearModel, approx_trim, lateral_model,
-                                     longitudinal_model)
+from steepland.linear_models import G0, LinearModel, approx_trim, lateral_model, longitudinal_model
 
 THRUST_UNIT = 1000.0   # N per design unit of delta_T
 

@@ -35,8 +35,16 @@ from steepland.linear_models import G0
 
 from . import guidance
 from .control import AxisLaw, design_laws
-from .kalman import (LAT_GAIN_SETS, LON_GAIN_SETS, FilterModel, GainSet, blend_bias_factors, filter_gains,
-                     lateral_filter_model, longitudinal_filter_model)
+from .kalman import (
+    LAT_GAIN_SETS,
+    LON_GAIN_SETS,
+    FilterModel,
+    GainSet,
+    blend_bias_factors,
+    filter_gains,
+    lateral_filter_model,
+    longitudinal_filter_model,
+)
 from .models import CONFIG_DESIGN_POINT, THRUST_UNIT, DesignPoint, design_point
 
 HERE = Path(__file__).resolve().parent
