@@ -1,0 +1,66 @@
+"""The four FMUs' contents and the default landing, pinned: a refactoring that moves or renames
+steepland modules must leave both unchanged.
+
+How the figures were made (on branch `layout`, commit bcf25c3, before steepland/ was split into
+subpackages): `archive_digest` below over each FMU from `build_fmu`, and `steepland.fly("default",
+ssp=...)` (seed 1) on the system of those four FMUs, touchdown values printed with repr().
+The digest covers every file of the archive except the compiled binaries (they depend on the
+machine's C compiler) and the layer file (it records the Python the FMU was built with); the
+modelDescription.xml enters with its GUID blanked, because the GUID hashes the binaries too.
+A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
+with the commands above and say why in the commit.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+import zipfile
+from pathlib import Path
+
+import pytest
+
+import steepland
+from steepland.runtime.slave import LAYER_FILE
+
+SOURCE_DIGESTS = {
+    "aircraft": "61eb10e826dd31c20afaa66e826cd751defb41cb033b564d9002403cdad4d1e5",
+    "autopilot": "44f972b07abd7e20b0f4f52a62ab6f9c5050831874e98088999d0b2c31d53b02",
+    "mls_sensors": "90bb9b635cbd79544326ba6795ec9b3987259927366b955892811a2856fec74a",
+    "wind": "f5fd80748e50d8d4c803aafc07af5837bfcdb7cedecb6b59a1421e182bd6963f",
+}
+
+#: touchdown of the default landing, seed 1, 120 s limit
+DEFAULT_TOUCHDOWN = {
+    "time": 110.12230733157496,
+    "x_rwy": 373.2455374331975,
+    "y_rwy": -0.23024907903382594,
+    "sink_rate": 0.4845451901853739,
+    "theta": 0.09692320095102337,
+    "phi": 0.03638448247716722,
+    "psi": 0.007699577348997799,
+}
+
+
+def archive_digest(fmu: str | Path) -> str:
+    h = hashlib.sha256()
+    with zipfile.ZipFile(fmu) as z:
+        for name in sorted(z.namelist()):
+            if name.startswith("binaries/") or name.endswith(LAYER_FILE):
+                continue
+            content = z.read(name)
+            if name == "modelDescription.xml":
+                content = re.sub(rb'guid="\{[0-9a-f-]+\}"', b'guid=""', content, count=1)
+            h.update(name.encode() + b"\0" + content + b"\0")
+    return h.hexdigest()
+
+
+@pytest.mark.parametrize("name", sorted(SOURCE_DIGESTS))
+def test_fmu_contents_are_the_recorded_ones(built_fmu, name):
+    digest = archive_digest(built_fmu(name))
+    assert digest == SOURCE_DIGESTS[name], f"{name}: contents changed, digest now {digest}"
+
+
+def test_default_landing_touches_down_where_recorded(system_ssp):
+    touchdown = steepland.fly("default", ssp=system_ssp).touchdown
+    assert touchdown == DEFAULT_TOUCHDOWN, f"touchdown now {touchdown!r}"
