@@ -11,7 +11,7 @@ Prints one table with the time per call of
 * the FMU class in-process: ``do_step``, ``get_real`` of every output, ``set_real`` of every input,
 * the built FMU through fmpy's ``FMU2Slave``: setReal(inputs) + doStep + getReal(outputs),
   both through the fmpy methods and through the raw fmi2 functions with preallocated ctypes
-  arrays, as steepland.master does.
+  arrays, as steepland.cosim.master does.
 
 The air and the commands change at every step (the wind FMU's gusts do), so no result
 can come from a cache that holds only for unchanged inputs; one extra row steps in
@@ -325,7 +325,7 @@ def fmpy_cases(in_values, n_steps: int, pkg: str = "steepland_aircraft"):
             s.bench_seconds += _now() - t0
             t += 0.05
 
-    # as steepland.master does: raw fmi2 functions, preallocated ctypes arrays
+    # as steepland.cosim.master does: raw fmi2 functions, preallocated ctypes arrays
     c_in_vrs = (ctypes.c_uint * len(in_vrs))(*in_vrs)
     c_out_vrs = (ctypes.c_uint * len(out_vrs))(*out_vrs)
     c_out = (ctypes.c_double * len(out_vrs))()

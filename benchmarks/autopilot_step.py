@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/autopilot_step.py [--baseline REV] [--repeat N] [--clock cpu]
                                                   [--scenario-seed N]
 
-Flies the in-process closed loop (steepland.closed_loop.fly, the paper's default scenario,
+Flies the in-process closed loop (steepland.cosim.closed_loop.fly, the paper's default scenario,
 turbulence and sensor noise seeded) once to touchdown and keeps the autopilot's inputs at
 every one of its steps. Those inputs are then replayed into fresh `Autopilot` cores: this
 tree's and, with ``--baseline REV``, fmus/autopilot as it was at git revision REV (extracted
@@ -59,7 +59,7 @@ def main() -> None:
     args = ap.parse_args()
     clock = time.thread_time if args.clock == "cpu" else time.perf_counter
 
-    from steepland.closed_loop import Scenario, fly
+    from steepland.cosim.closed_loop import Scenario, fly
     from steepland_autopilot.autopilot import Autopilot, load_gains
 
     scn = Scenario(seed=args.scenario_seed, sensor_seed=args.scenario_seed)

@@ -12,16 +12,15 @@ records, and every column is compared bit for bit (NaN equals NaN, -0.0 differs 
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from steepland.bench import load_package
 from steepland.campaign.runner import RECORD
-from steepland.flight import resolve_scenario, seeded
-from steepland.master import Master
+from steepland.commands.bench import cosim_module, load_package
+from steepland.cosim.flight import resolve_scenario, seeded
+from steepland.cosim.master import Master
 
 CASES = [("default", 1), ("table2_03", 7), ("table2_14", 2), ("table2_19", 4), ("fig16_quartering_high", 9)]
 
@@ -31,7 +30,7 @@ def main() -> int:
     ap.add_argument("baseline", help="folder holding the older steepland package")
     ap.add_argument("--ssp", default="build/steepland.ssp")
     args = ap.parse_args()
-    old = importlib.import_module(f"{load_package(Path(args.baseline), 'steepland_baseline').__name__}.master")
+    old = cosim_module(load_package(Path(args.baseline), "steepland_baseline"), "master")
     differing = 0
     for scenario, seed in CASES:
         values = resolve_scenario(scenario, args.ssp)

@@ -36,20 +36,20 @@ _CHILD = """
 import importlib, sys
 from pathlib import Path
 baseline, stop, record = sys.argv[1], float(sys.argv[2]), sys.argv[3]
+from steepland.commands.bench import cosim_module, load_package
 if baseline:
-    from steepland.bench import load_package
     pkg = load_package(Path(baseline), "steepland_baseline")
 else:
     import steepland as pkg
 from steepland.campaign.runner import RECORD
-from steepland.flight import resolve_scenario, seeded
-from steepland.master import Master
+from steepland.cosim.flight import resolve_scenario, seeded
+from steepland.cosim.master import Master
 ssp = sys.argv[4]
 values = resolve_scenario("default", ssp)
 with Master(ssp, {}) as m:
     values = seeded(values, 1, m.components)
 rec = None if record == "all" else RECORD
-master = importlib.import_module(pkg.__name__ + ".master").Master
+master = cosim_module(pkg, "master").Master
 for stop_time in (1.0, stop):  # the first run pays the FMUs' first instantiation and imports
     with master(ssp, values) as m:
         m.run(stop_time, stop_on=None, record=rec)

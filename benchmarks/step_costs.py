@@ -34,7 +34,6 @@ interleaved. This is a measurement, not a test: nothing is asserted.
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import os
 import statistics
@@ -43,7 +42,7 @@ import sys
 import time
 from pathlib import Path
 
-from steepland.bench import load_package
+from steepland.commands.bench import cosim_module, load_package
 
 
 class Probe:
@@ -131,8 +130,8 @@ def _clocked(instances_module, clock: dict):
 def run_once(pkg, ssp: Path, values: dict, stop: float, backend=None, record=None) -> tuple[float, int, float]:
     """CPU seconds of the run (after the master is open), its number of base steps, and the
     thread's CPU clock when it ended."""
-    master_mod = importlib.import_module(f"{pkg.__name__}.master")
-    inst = importlib.import_module(f"{pkg.__name__}.instances")
+    master_mod = cosim_module(pkg, "master")
+    inst = cosim_module(pkg, "instances")
     name = "fmi"
     if backend is not None:
         inst.BACKENDS["bench"] = backend(inst)
@@ -215,8 +214,8 @@ def main() -> None:
     ssp = Path(args.ssp)
 
     import steepland
-    from steepland.flight import resolve_scenario, seeded
-    from steepland.master import Master
+    from steepland.cosim.flight import resolve_scenario, seeded
+    from steepland.cosim.master import Master
 
     record = None
     if args.record == "campaign":

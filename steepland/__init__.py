@@ -12,7 +12,7 @@ def __getattr__(name: str):
     # `steepland.fly` and `steepland.Flight` import the co-simulation (fmpy, numpy) on first use,
     # so that `import steepland` and `steepland --version` stay quick
     if name in ("fly", "Flight"):
-        from . import flight
+        from .cosim import flight
         return getattr(flight, name)
     raise AttributeError(f"module 'steepland' has no attribute {name!r}")
 

@@ -30,7 +30,7 @@ def built_system(built_fmu, tmp_path_factory):
     """The four FMUs and the SSP system made of them (the .ssp path), built once per session."""
     from pathlib import Path
 
-    from steepland.system_build import build_system
+    from steepland.ssp.system_build import build_system
 
     for name in ("aircraft", "wind", "mls_sensors", "autopilot"):
         built_fmu(name)
@@ -62,7 +62,7 @@ def system_ssp(built_fmu, tmp_path_factory):
     """A steepland.ssp of the four FMUs built for the session, in a temporary folder."""
     from pathlib import Path
 
-    from steepland.system_build import build_system
+    from steepland.ssp.system_build import build_system
     for name in ("aircraft", "wind", "mls_sensors", "autopilot"):
         built_fmu(name)
     return build_system(Path(built_fmu("aircraft")).parent, tmp_path_factory.mktemp("ssp"))

@@ -87,7 +87,7 @@ def matrix(fmu_path: str, run, names) -> list[dict]:
 def main() -> None:
     import tempfile
 
-    from steepland.closed_loop import Scenario, fly
+    from steepland.cosim.closed_loop import Scenario, fly
     from steepland.fmi.builder import FMUS, build_fmu
     from steepland_autopilot.autopilot import MEAS_NAMES
 

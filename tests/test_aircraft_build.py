@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 
 from steepland import aircraft_data
-from steepland.aircraft_build import aircraft_lines, build_aircraft
-from steepland.cli import main
+from steepland.commands.aircraft_build import aircraft_lines, build_aircraft
+from steepland.commands.cli import main
 from steepland.design.pipeline import GAINS_PATH
 
 FMUS = ("steepland_aircraft", "steepland_wind", "steepland_mls_sensors", "steepland_autopilot")
@@ -71,7 +71,7 @@ def test_a_bad_data_file_is_refused_before_anything_is_built(tmp_path, capsys):
 # ------------------------------------------------------------------ the second airframe
 
 def test_the_md11_data_set_is_derived_complete_and_flies_6_deg_above_idle():
-    from steepland.linear_models import G0
+    from steepland.analysis.linear_models import G0
     from steepland_aircraft.model import Aircraft, Airframe
     from steepland_aircraft.trim import trim
     d = aircraft_data.load(aircraft_data.resolve("md11"))
@@ -114,7 +114,7 @@ def test_a_design_file_beside_the_data_overrides_the_default_weights(tmp_path):
 
 
 def test_the_md11_lands_the_default_scenario(tmp_path_factory):
-    from steepland.flight import fly
+    from steepland.cosim.flight import fly
     dest = tmp_path_factory.mktemp("md11")
     build_aircraft("md11", dest)
     flight = fly("default", ssp=dest / "steepland.ssp")

@@ -209,7 +209,7 @@ def test_fmu_trims_with_the_dispersed_values(built_fmu):
 
 
 def test_the_in_process_loop_takes_the_fmu_parameters():
-    from steepland.closed_loop import aircraft_data
+    from steepland.cosim.closed_loop import aircraft_data
     data, ge = aircraft_data({})
     assert data == DATA and ge == 1.0  # the FMU's defaults: ground effect on
     data, ge = aircraft_data({"ground_effect": 0.0, "mass": 45000.0})

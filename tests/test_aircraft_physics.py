@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from steepland.aircraft_data import load
-from steepland.hands_off import fly_hands_off
+from steepland.commands.hands_off import fly_hands_off
 from steepland_aircraft.model import Air, Aircraft, Airframe, Commands
 from steepland_aircraft.trim import trim
 from steepland_aircraft.vehicle import Vehicle
@@ -168,7 +168,7 @@ def test_aileron_step_roll_rate_matches_the_linear_model():
     rate of the nonlinear aircraft after an aileron step within 10 % over 2 s."""
     from scipy.linalg import expm
 
-    from steepland.linear_models import lateral_model
+    from steepland.analysis.linear_models import lateral_model
 
     da = math.radians(2.0)
     base, veh = fly(2.0)

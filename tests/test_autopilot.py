@@ -1,5 +1,5 @@
 """The autopilot: filters, mode logic, desired paths, bad measurements, the FMU, and the
-closed loop (aircraft + wind + sensors + autopilot in-process, steepland/closed_loop.py)."""
+closed loop (aircraft + wind + sensors + autopilot in-process, steepland/cosim/closed_loop.py)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
-from steepland.closed_loop import Scenario, fly
+from steepland.cosim.closed_loop import Scenario, fly
 from steepland.mls import MlsGeometry, mls_position_runway
 from steepland_autopilot import guidance as gd
 from steepland_autopilot.autopilot import MEAS_NAMES, Autopilot, load_gains

@@ -36,7 +36,7 @@ REGEN = bool(os.environ.get("STEEPLAND_REGEN_REF"))
 
 
 def make_input() -> np.ndarray:
-    from steepland.closed_loop import Scenario, fly
+    from steepland.cosim.closed_loop import Scenario, fly
     run = fly(Scenario(t_max=STOP + 0.2))
     rows = [(t, m) for t, m in run.ap_inputs if t <= STOP + 1e-9]
     dtype = [("time", float)] + [(n, float) for n in MEAS_NAMES] + [(n, bool) for n in FLAG_NAMES]

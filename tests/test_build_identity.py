@@ -1,12 +1,15 @@
 """The four FMUs' contents and the default landing, pinned: a refactoring that moves or renames
 steepland modules must leave both unchanged.
 
-How the figures were made (on branch `layout`, commit bcf25c3, before steepland/ was split into
+How the figures were made (on branch `layout`, commit 5569e79, before steepland/ was split into
 subpackages): `archive_digest` below over each FMU from `build_fmu`, and `steepland.fly("default",
 ssp=...)` (seed 1) on the system of those four FMUs, touchdown values printed with repr().
 The digest covers every file of the archive except the compiled binaries (they depend on the
 machine's C compiler) and the layer file (it records the Python the FMU was built with); the
 modelDescription.xml enters with its GUID blanked, because the GUID hashes the binaries too.
+The move changed one byte range only: fmus/autopilot/README.md (shipped in the FMU as
+documentation/README.md) names the new path of steepland/cosim/closed_loop.py; the autopilot
+digest was re-recorded for it, the other three and the touchdown are unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -25,7 +28,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "61eb10e826dd31c20afaa66e826cd751defb41cb033b564d9002403cdad4d1e5",
-    "autopilot": "44f972b07abd7e20b0f4f52a62ab6f9c5050831874e98088999d0b2c31d53b02",
+    "autopilot": "15795c7cf5b06b00b5145efdc79f1fa7ce7774ea46c35d3b5a6a0fdca5624176",  # README path, see above
     "mls_sensors": "90bb9b635cbd79544326ba6795ec9b3987259927366b955892811a2856fec74a",
     "wind": "f5fd80748e50d8d4c803aafc07af5837bfcdb7cedecb6b59a1421e182bd6963f",
 }

@@ -25,10 +25,10 @@ from steepland.campaign.report import make_report
 from steepland.campaign.runner import CLUSTER_CONFIG, Campaign
 from steepland.campaign.spec import CampaignError, ResolvedCampaign, from_dict, load
 from steepland.campaign.store import read_runs
-from steepland.scenarios import ALL
 from steepland.ssp.pack import pack, system_files
+from steepland.ssp.scenarios import ALL
 from steepland.ssp.system import COMPONENTS, ssv_text
-from steepland.system_build import _variable_table
+from steepland.ssp.system_build import _variable_table
 
 REPO = Path(__file__).resolve().parents[1]
 OPEN_LOOP = COMPONENTS[:3]  # aircraft, wind, sensors
@@ -314,7 +314,7 @@ def test_a_reused_master_flies_like_a_fresh_one(ssp, tmp_path):
 def test_a_campaign_disperses_every_aircraft_dispersion_parameter(ssp):
     """Every parameter of steepland_aircraft.dispersion can be dispersed like any other, and
     the system initializes (the FMU trims) and flies with the drawn values."""
-    from steepland.master import Master
+    from steepland.cosim.master import Master
     from steepland_aircraft.dispersion import PARAMETERS
 
     spec = {"campaign": {"name": "aircraft-dispersions", "seed": 7, "runs": 4, "scenario": "descent60"},

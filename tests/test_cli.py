@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from steepland.cli import build_parser
-from steepland.scenarios import ALL
+from steepland.commands.cli import build_parser
+from steepland.ssp.scenarios import ALL
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -12,7 +12,7 @@ import sys
 import pytest
 
 from steepland.campaign.store import read_runs
-from steepland.cli import main
+from steepland.commands.cli import main
 
 HEAD = '[campaign]\nname = "t"\nseed = 1\nruns = 2\nstop_time = 3.0\n'
 

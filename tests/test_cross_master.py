@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from test_master import SCENARIO, _types
 
-from steepland.crosscheck import run_libcosim_in_subprocess
+from steepland.cosim.crosscheck import run_libcosim_in_subprocess
+from steepland.cosim.master import Master
 from steepland.fmi.builder import available_fmus
-from steepland.master import Master
 from steepland.ssp.pack import pack, system_files
 from steepland.ssp.system import COMPONENTS, ssv_text
 

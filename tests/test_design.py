@@ -212,7 +212,7 @@ def test_report_and_margins(design):
 
 
 def test_design_command(tmp_path, capsys):
-    from steepland.cli import main
+    from steepland.commands.cli import main
     out = tmp_path / "g.json"
     assert main(["design", "--output", str(out)]) == 0
     assert json.loads(out.read_text())["format"] == "steepland-autopilot-gains/1"

@@ -19,8 +19,8 @@ import importlib.util
 import numpy as np
 import pytest
 
-from steepland.ecos_run import run_ecos_in_subprocess
-from steepland.master import Master, read_scenario
+from steepland.cosim.ecos_run import run_ecos_in_subprocess
+from steepland.cosim.master import Master, read_scenario
 
 # not imported here: its library needs LD_LIBRARY_PATH from the start of the process
 if importlib.util.find_spec("ecospy") is None:
@@ -34,7 +34,7 @@ def system(built_fmu, tmp_path_factory):
     """(the .ssp as `steepland build` makes it, the folder of its scenario .ssv files)"""
     from pathlib import Path
 
-    from steepland.system_build import build_system
+    from steepland.ssp.system_build import build_system
 
     build = Path(built_fmu("aircraft")).parent
     for name in ("wind", "mls_sensors", "autopilot"):

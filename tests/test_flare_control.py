@@ -8,7 +8,7 @@ import statistics
 
 import pytest
 
-from steepland.closed_loop import Scenario, fly
+from steepland.cosim.closed_loop import Scenario, fly
 from steepland_autopilot.autopilot import load_gains
 from steepland_autopilot.flare_control import FlareControl
 

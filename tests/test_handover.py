@@ -11,7 +11,7 @@ import zipfile
 import pytest
 from fmpy.validation import validate_fmu
 
-from steepland.handover import CROSS_CHECK, handover
+from steepland.commands.handover import CROSS_CHECK, handover
 
 
 @pytest.fixture(scope="module")

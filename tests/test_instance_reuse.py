@@ -19,8 +19,8 @@ import pytest
 from steepland.campaign import runner
 from steepland.campaign.runner import Campaign
 from steepland.campaign.spec import from_dict
-from steepland.flight import resolve_scenario, seeded
-from steepland.master import Master
+from steepland.cosim.flight import resolve_scenario, seeded
+from steepland.cosim.master import Master
 
 STOP = 25.0  # s: the localizer capture turn, turbulence, sensor noise and the filters all at work
 

@@ -12,8 +12,8 @@ import pytest
 from fmpy import read_model_description
 
 import steepland
-from steepland.cli import build_parser
-from steepland.master import MasterError
+from steepland.commands.cli import build_parser
+from steepland.cosim.master import MasterError
 
 
 @pytest.fixture(scope="module")
@@ -87,8 +87,8 @@ def test_fly_refuses_bad_input_before_flying(ssp):
 def test_scenario_toml_base_is_a_name_or_a_path_next_to_the_toml(ssp, tmp_path, monkeypatch):
     """`base` names a scenario of the archive, or a file relative to the TOML's own folder
     (not the current one); a value may carry a unit, converted to the variable's SI unit."""
-    from steepland.flight import resolve_scenario
-    from steepland.scenarios import ALL
+    from steepland.cosim.flight import resolve_scenario
+    from steepland.ssp.scenarios import ALL
     folder = tmp_path / "mine"
     folder.mkdir()
     (folder / "cross.toml").write_text('base = "fig13_crosswind"\n[wind]\n'

@@ -1,4 +1,4 @@
-"""The paper's linear perturbation models (steepland.linear_models).
+"""The paper's linear perturbation models (steepland.analysis.linear_models).
 
 Most tests use a synthetic derivative set, so they do not depend on the data file;
 the tests marked `real` use steepland/data/b737_landing.toml and are skipped when
@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from steepland import linear_models as lm
-from steepland.linear_models import (
+from steepland.analysis import linear_models as lm
+from steepland.analysis.linear_models import (
     LinearModel,
     approx_trim,
     lateral_model,
@@ -478,7 +478,7 @@ def test_real_data_matches_the_numerical_linearization():
 
 def test_modes_table_and_cli(capsys):
     real_data()
-    from steepland.modes_report import modes_table, print_modes
+    from steepland.commands.modes_report import modes_table, print_modes
     rows = modes_table(61.73, -6.0)
     names = {(r["model"], r["mode"]) for r in rows}
     for key in (("longitudinal", "short period"), ("longitudinal", "phugoid"), ("longitudinal", "engine lag"),

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from steepland.master import Master, MasterError, read_scenario
+from steepland.cosim.master import Master, MasterError, read_scenario
 from steepland.ssp.archive import ArchiveError
 from steepland.ssp.pack import pack, system_files
 from steepland.ssp.system import COMPONENTS, ssv_text

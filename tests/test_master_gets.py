@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from steepland import instances
 from steepland.campaign.runner import RECORD
-from steepland.flight import resolve_scenario, seeded
-from steepland.master import Master
+from steepland.cosim import instances
+from steepland.cosim.flight import resolve_scenario, seeded
+from steepland.cosim.master import Master
 
 STOP = 12.0
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from steepland.closed_loop import Scenario, fly
+from steepland.cosim.closed_loop import Scenario, fly
 from steepland.design import run_design
 from steepland_autopilot.autopilot import MEAS_NAMES, Autopilot
 from steepland_autopilot.innovation_gate import (

@@ -15,7 +15,7 @@ import pyarrow.parquet as pq
 import pytest
 
 import steepland
-from steepland.plots import MODE_LABELS, MODE_SIGNALS, mode_changes, plot_flight
+from steepland.analysis.plots import MODE_LABELS, MODE_SIGNALS, mode_changes, plot_flight
 from steepland.readable import probability
 from steepland.units import csv_metadata_path, read_csv_units
 

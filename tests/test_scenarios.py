@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from steepland.flight import fly
-from steepland.scenarios import ALL
-from steepland.system_build import REPO_SSP, build_system
+from steepland.cosim.flight import fly
+from steepland.ssp.scenarios import ALL
+from steepland.ssp.system_build import REPO_SSP, build_system
 
 RUNWAY_HALF_WIDTH = 22.5   # m, a 45 m (150 ft) runway, the usual width for a B-737 runway
 THRESHOLD_X = -304.8       # m, the threshold 1000 ft before the GPIP (sensor FMU default)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 
 from steepland import aircraft_data
-from steepland.linear_models import G0, lateral_model, longitudinal_model
+from steepland.analysis.linear_models import G0, lateral_model, longitudinal_model
 from steepland_aircraft.model import Aircraft, Airframe
 from steepland_aircraft.trim import trim
 

@@ -21,7 +21,7 @@ import statistics
 import numpy as np
 
 import steepland
-from steepland.scenarios import TABLE2
+from steepland.ssp.scenarios import TABLE2
 
 SSP = None                   # the default system archive unless --ssp
 NO_TURBULENCE = (1, 4, 7, 10, 13, 16, 19, 20)

@@ -3,7 +3,7 @@
     python tools/height_error_sources.py [--seeds 20] [--out docs/img/height_error_sources.png]
 
 Flies the default geometry in calm air without turbulence and without ground effect
-(in-process closed loop, steepland.closed_loop), seeds 1..N (the sensor FMU's Table 1
+(in-process closed loop, steepland.cosim.closed_loop), seeds 1..N (the sensor FMU's Table 1
 biases drawn per seed), twice: with the radar/baro calibration of the paper's design (bias
 random walks on 600 s in the blend, MLS elevation dropped at 60 m) and with this branch's
 (5 s in the blend, elevation used down to 10 m). For each it fits the touchdown point and
@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from steepland.closed_loop import Scenario, fly
+from steepland.cosim.closed_loop import Scenario, fly
 from steepland.design.pipeline import gains_dict, load_config, run_design
 from steepland_mls_sensors.sensors import SensorModel
 

@@ -1,7 +1,7 @@
 """How often the autopilot's innovation gate rejects a sample in normal landings, and
 how large the filters' normalised innovations get (docs/autopilot.md, "Outliers").
 
-For each condition and seed the in-process closed loop (steepland/closed_loop.py) flies
+For each condition and seed the in-process closed loop (steepland/cosim/closed_loop.py) flies
 the landing twice: with the gate off (innovation_gate_sigma = 0: every sample accepted,
 the gate's statistics still kept) and with the default gate. It prints the largest
 normalised innovation z = |nu_i| / sqrt(S_ii) and z / scale_i (what the gate compares
@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from steepland.closed_loop import KT, Scenario, fly
+from steepland.cosim.closed_loop import KT, Scenario, fly
 from steepland_autopilot.innovation_gate import GATE_SIGMA, WARMUP_SAMPLES
 
 CONDITIONS = {

@@ -1,4 +1,4 @@
-"""`steepland campaign run|report`: registered on the main parser by steepland.cli."""
+"""`steepland campaign run|report`: registered on the main parser by steepland.commands.cli."""
 
 from __future__ import annotations
 

@@ -292,7 +292,7 @@ def analyse(out: str | Path, limits: dict | None = None) -> dict:
     cases = []
     labels = manifest.get("case_labels") or []
     if labels:
-        from ..scenarios import TABLE2_PAPER, TABLE2_PAPER_SUMMARY
+        from ..ssp.scenarios import TABLE2_PAPER, TABLE2_PAPER_SUMMARY
         case_of = cols["case"][landed]
         for i, label in enumerate(labels):
             sel = case_of == i

@@ -97,7 +97,7 @@ def _discard(sha: str) -> None:
 
 
 def _master(sha: str, fallback: str, reuse: bool):
-    from ..master import Master
+    from ..cosim.master import Master
     m = _MASTERS.get(sha)
     if m is None:
         m = Master(_SSP_PATHS.get(sha, fallback), {}, reuse_instances=reuse)

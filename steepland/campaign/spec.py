@@ -348,8 +348,8 @@ class ResolvedCampaign:
     """A campaign bound to a system: `parameters(run)` gives a run's full parameter set."""
 
     def __init__(self, spec: CampaignSpec, ssp: str | Path):
-        from ..flight import resolve_scenario
-        from ..master import Master, MasterError
+        from ..cosim.flight import resolve_scenario
+        from ..cosim.master import Master, MasterError
         self.spec = spec
         self.where = str(spec.path) if spec.path else "campaign"
         self.ssp = Path(ssp)
@@ -386,8 +386,8 @@ class ResolvedCampaign:
 
     def _value(self, name: str, value, where: str) -> None:
         """A value the parameter can hold: an Integer refuses 2.7 rather than flying 2."""
-        from ..flight import check_type
-        from ..master import MasterError
+        from ..cosim.flight import check_type
+        from ..cosim.master import MasterError
         var = self._param(name, where)
         text = getattr(value, "text", None) or repr(value)
         try:
@@ -509,7 +509,7 @@ class ResolvedCampaign:
 
     def _intercept(self, values: dict, chi: float, add: bool) -> None:
         """The paper's geometry (steepland.scenarios): the start point for intercept angle chi."""
-        from ..scenarios import Scenario
+        from ..ssp.scenarios import Scenario
         if add:
             chi = float(self.value_of(values, "aircraft.psi0") or 0.0) + chi
         airspeed = float(self.value_of(values, "aircraft.airspeed0") or 61.73)

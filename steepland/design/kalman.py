@@ -47,8 +47,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
-from steepland.linear_models import G0
-
+from ..analysis.linear_models import G0
 from .discretize import discretize, process_noise
 from .lqr import DesignError
 from .models import THRUST_UNIT, DesignPoint

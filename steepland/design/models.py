@@ -1,8 +1,8 @@
 """Design models of the autopilot: the paper's linear aircraft models (eqs 20, 37, from
-steepland.linear_models), the wind generators (eqs 51-57, 68) and the modified 3D
+steepland.analysis.linear_models), the wind generators (eqs 51-57, 68) and the modified 3D
 longitudinal model of eqs 118-120.
 
-Units ("design units"): the aircraft models of steepland.linear_models, except that the
+Units ("design units"): the aircraft models of steepland.analysis.linear_models, except that the
 thrust perturbation delta_T is counted in kN (``THRUST_UNIT`` N) so that every state is
 of order one (the Riccati equations are then well conditioned). Wind states are physical
 (m/s, rad/s); the map C_w to the model's wind inputs (beta_w, p_w, r_w) and
@@ -34,8 +34,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from steepland.aircraft_data import load as load_aircraft_data
-from steepland.linear_models import G0, LinearModel, approx_trim, lateral_model, longitudinal_model
+from ..aircraft_data import load as load_aircraft_data
+from ..analysis.linear_models import (
+    G0,
+    LinearModel,
+    approx_trim,
+    lateral_model,
+    longitudinal_model,
+)
 
 THRUST_UNIT = 1000.0   # N per design unit of delta_T
 

@@ -30,9 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
-from steepland import aircraft_data
-from steepland.linear_models import G0
-
+from .. import aircraft_data
+from ..analysis.linear_models import G0
 from . import guidance
 from .control import AxisLaw, design_laws
 from .kalman import (

@@ -40,7 +40,8 @@ from xml.dom.minidom import parseString
 from xml.etree.ElementTree import tostring
 
 import steepland
-from steepland.runtime.slave import LAYER_FILE
+
+from ..runtime.slave import LAYER_FILE
 
 STEEPLAND_DIR = Path(steepland.__file__).resolve().parent
 SHIM_SOURCE = Path(__file__).with_name("shim.c")

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 from fmpy import simulate_fmu
 
-from .fmi.builder import FMUS, build_fmu
+from ..fmi.builder import FMUS, build_fmu
 
 
 def fly_hands_off(fmu: str, duration: float = 60.0, start_values: dict | None = None):

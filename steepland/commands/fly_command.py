@@ -11,13 +11,13 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from .flight import DEFAULT_SSP, fly, scenario_names
-from .fmi.builder import build_all
-from .master import MasterError
-from .metrics import landing_metrics
-from .plots import plot_flight
-from .scenarios import TABLE2, TABLE2_PAPER, TABLE2_PAPER_SUMMARY
-from .units import csv_metadata_path, write_csv_metadata
+from ..analysis.metrics import landing_metrics
+from ..analysis.plots import plot_flight
+from ..cosim.flight import DEFAULT_SSP, fly, scenario_names
+from ..cosim.master import MasterError
+from ..fmi.builder import build_all
+from ..ssp.scenarios import TABLE2, TABLE2_PAPER, TABLE2_PAPER_SUMMARY
+from ..units import csv_metadata_path, write_csv_metadata
 
 
 def _ensure_built(ssp: Path) -> None:
@@ -27,7 +27,7 @@ def _ensure_built(ssp: Path) -> None:
         return
     if ssp != DEFAULT_SSP:
         raise MasterError(f"{ssp}: no such system archive (`steepland build DEST` writes DEST/steepland.ssp)")
-    from .system_build import build_system
+    from ..ssp.system_build import build_system
     print(f"{ssp} missing: building the FMUs and the system ...")
     build_all(ssp.parent)
     build_system(ssp.parent)
@@ -35,14 +35,14 @@ def _ensure_built(ssp: Path) -> None:
 
 def scenarios_main(args) -> int:
     """Print each scenario of the archive, one a line: its name and description."""
-    from .master import Master
-    from .scenarios import ALL
+    from ..cosim.master import Master
+    from ..ssp.scenarios import ALL
     ssp = Path(args.ssp)
     _ensure_built(ssp)
     with Master(ssp) as m:
         names = scenario_names(m)
     width = max(map(len, names), default=0)
-    for name in names:  # the descriptions are the catalogue's (steepland/scenarios.py) that wrote the .ssv
+    for name in names:  # the descriptions are the catalogue's (steepland/ssp/scenarios.py) that wrote the .ssv
         description = ALL[name].description if name in ALL else ""
         print(f"{name:<{width}}  {description}".rstrip())
     return 0
@@ -181,7 +181,7 @@ def table2_main(args) -> int:
     md += ["", "| | ours | paper |", "|---|---:|---:|"] + [f"| {a} | {b} | {c} |" for a, b, c in summary]
     md += ["", f"landed: {len(xs)} of {len(rows)}", "",
            "dev.: the touchdown point minus the average touchdown point (the paper's column); loc. s and "
-           "g/s s: localizer and glideslope settling times (steepland/metrics.py; nan: not settled). "
+           "g/s s: localizer and glideslope settling times (steepland/analysis/metrics.py; nan: not settled). "
            "Paper: Table 2 of the reference paper, one landing per condition."]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

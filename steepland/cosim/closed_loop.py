@@ -7,7 +7,7 @@ from the outputs the others have at that point, then every model steps. So the s
 outputs lag the aircraft by one step (they sample their inputs at the start of the step),
 the wind's gusts too, and the autopilot's commands reach the aircraft at the next point.
 
-    from steepland.closed_loop import Scenario, fly
+    from steepland.cosim.closed_loop import Scenario, fly
     run = fly(Scenario())          # the paper's default: 30 deg intercept, 10 kt crosswind
     run.summary()
 """
@@ -19,8 +19,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from steepland.aircraft_data import load as load_aircraft_data
-from steepland.aircraft_data import load_tables as load_aircraft_tables
 from steepland_aircraft import dispersion
 from steepland_aircraft.ground_effect import NOMINAL_SCALE
 from steepland_aircraft.model import Air, Commands
@@ -31,6 +29,9 @@ from steepland_mls_sensors.sensors import OUTPUT_NAMES as SENSOR_OUTPUTS
 from steepland_mls_sensors.sensors import SensorModel
 from steepland_wind.dryden import DrydenTurbulence
 from steepland_wind.shear import SteadyWind
+
+from ..aircraft_data import load as load_aircraft_data
+from ..aircraft_data import load_tables as load_aircraft_tables
 
 DT = 0.05
 KT = 1852.0 / 3600.0

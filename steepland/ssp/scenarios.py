@@ -5,7 +5,7 @@ Geometry (paper Section V): level flight at the approach speed on a straight gro
 track that intercepts the runway centerline at the intercept angle; the autopilot
 engages localizer capture by eq 111 and, with the initial height chosen for it,
 captures the glideslope at the same time. The start point comes from
-steepland.closed_loop.initial_state: on the track, `warmup` seconds of flight (the
+steepland.cosim.closed_loop.initial_state: on the track, `warmup` seconds of flight (the
 filter runs open loop meanwhile, as the paper recommends) before the point where eq 111
 engages with the designed gains, that point lying CAPTURE_X before the GPIP, at the
 height where the glideslope capture criterion is met there too; the heading is the one
@@ -51,8 +51,8 @@ class Scenario:
     def parameters(self, gains: dict | None = None) -> dict[str, object]:
         """The parameter set; gains: the autopilot's whose eq 111 and glideslope capture
         place the start (None: the B-737's, fmus/autopilot/autopilot_gains.json)."""
-        from .closed_loop import Scenario as LoopScenario
-        from .closed_loop import initial_state
+        from ..cosim.closed_loop import Scenario as LoopScenario
+        from ..cosim.closed_loop import initial_state
 
         wind_speed = WIND if self.wind else 0.0
         wind_from = WIND_FROM[self.wind] if self.wind else 0.0

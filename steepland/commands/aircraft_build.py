@@ -13,8 +13,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from . import aircraft_data
-from .design.pipeline import GAINS_FILE, dumps, gains_dict, run_design
+from .. import aircraft_data
+from ..design.pipeline import GAINS_FILE, dumps, gains_dict, run_design
 
 
 def aircraft_lines() -> list[str]:
@@ -33,8 +33,8 @@ def build_aircraft(aircraft: str, dest: Path | None = None) -> list[Path]:
     dest (default build/<name>); return what was written, the gains file first. Raises
     ValueError naming the file and field for bad data, DesignError naming the axis when the
     design cannot be stabilized, before any FMU is built."""
-    from .fmi.builder import build_all
-    from .system_build import build_system
+    from ..fmi.builder import build_all
+    from ..ssp.system_build import build_system
     path = aircraft_data.resolve(aircraft)
     meta = aircraft_data.read_meta(path)
     aircraft_data.load(path)

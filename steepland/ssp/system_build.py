@@ -9,12 +9,12 @@ from pathlib import Path
 
 from fmpy import read_model_description
 
+from .pack import pack, system_files
 from .scenarios import ALL, for_aircraft
-from .ssp.pack import pack, system_files
-from .ssp.system import COMPONENTS, parameter_set, ssv_text
+from .system import COMPONENTS, parameter_set, ssv_text
 
 #: the committed copy in a source checkout (compared by the tests; never written by a build)
-REPO_SSP = Path(__file__).resolve().parents[1] / "ssp"
+REPO_SSP = Path(__file__).resolve().parents[2] / "ssp"
 
 
 def _variable_table(build: Path, specs) -> tuple[dict[str, str], dict[str, str | None]]:

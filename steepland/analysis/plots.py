@@ -10,7 +10,7 @@ they apply (grey, dashed):
 
 * the sink rate the flare commands at touchdown, 0.64 m/s (the autopilot's
   touchdown_sink_rate), and Table 2's mean touchdown point, 415.7 m past the GPIP,
-  with its standard deviation, 34.51 m (steepland.scenarios.TABLE2_PAPER_SUMMARY);
+  with its standard deviation, 34.51 m (steepland.ssp.scenarios.TABLE2_PAPER_SUMMARY);
 * the lateral overshoot after localizer capture, "rarely exceeding 7.6 m" (Section VI).
 
 The touchdown box is the campaign report's (steepland/campaign/report.py: 60 m to 823 m
@@ -117,8 +117,8 @@ def _modes_panel(ax, f, colors) -> None:
 def _runway_panel(ax, f) -> None:
     from matplotlib.patches import Rectangle
 
-    from .campaign.report import DEFAULTS, GPIP_FROM_THRESHOLD
-    from .scenarios import TABLE2_PAPER_SUMMARY as paper
+    from ..campaign.report import DEFAULTS, GPIP_FROM_THRESHOLD
+    from ..ssp.scenarios import TABLE2_PAPER_SUMMARY as paper
     x, y = f["aircraft.x_rwy"], f["aircraft.y_rwy"]
     near = x > -1500.0
     ax.plot(x[near], y[near], lw=1.0, label="ground track (CG)")

@@ -41,9 +41,9 @@ from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.ssp.ssd import read_ssd
 
+from ..ssp.archive import ArchiveError, parse_xml, safe_extract
+from ..ssp.system import NS
 from .instances import BACKENDS
-from .ssp.archive import ArchiveError, parse_xml, safe_extract
-from .ssp.system import NS
 
 STEP_NS = 50_000_000  # the base step, 0.05 s, in ns
 _CT = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}
@@ -78,7 +78,7 @@ class Component:
     name: str
     fmu_path: Path
     factor: int                      # step = factor * base step
-    fmu: object = None               # an instance backend (steepland.instances)
+    fmu: object = None               # an instance backend (steepland.cosim.instances)
     messages: list = field(default_factory=list)
     outputs: dict = field(default_factory=dict)   # type -> (names, vr array, value array)
     inputs: dict = field(default_factory=dict)    # type -> (names, vr array, value array)
@@ -130,7 +130,7 @@ def _read_scenario_toml(path: Path, scenarios: Path | None) -> dict[str, object]
     import difflib
     import tomllib
 
-    from .units import UnitError, quantity
+    from ..units import UnitError, quantity
     try:
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as exc:
@@ -197,7 +197,7 @@ class Result:
         header = ",".join(['"time"'] + [f'"{n}"' for n in names])
         np.savetxt(path, data, delimiter=",", header=header, comments="", fmt="%.17g")
         if units is not None:
-            from .units import write_csv_metadata
+            from ..units import write_csv_metadata
             write_csv_metadata(path, ["time", *names], {"time": "s", **units})
         return path
 
@@ -205,7 +205,7 @@ class Result:
         """With `units`, every field carries its unit in its metadata (b"unit")."""
         import pyarrow.parquet as pq
 
-        from .units import arrow_table
+        from ..units import arrow_table
         table = arrow_table({"time": self.time, **self.columns}, {"time": "s", **(units or {})})
         table = table.replace_schema_metadata({k: str(v) for k, v in self.meta.items()})
         pq.write_table(table, path)

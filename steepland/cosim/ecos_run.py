@@ -1,6 +1,6 @@
 """Run a steepland .ssp in Ecos (ecospy), a third, independent master, for comparison.
 
-`python -m steepland.ecos_run SSP OUT.npz STOP [SCENARIO_NAME]` runs Ecos in its own
+`python -m steepland.cosim.ecos_run SSP OUT.npz STOP [SCENARIO_NAME]` runs Ecos in its own
 process (its library needs libtbb.so.12 from the tbb wheel, found through
 LD_LIBRARY_PATH, which must be set before the process starts) and saves every Real output
 of every component after every base step, named component.variable, plus `time`.
@@ -49,7 +49,7 @@ def run_ecos_in_subprocess(ssp: str | Path, stop_time: float, out: str | Path,
     env = dict(os.environ)
     lib = str(Path(sys.prefix) / "lib")  # where the tbb wheel puts libtbb.so.12
     env["LD_LIBRARY_PATH"] = lib + (os.pathsep + env["LD_LIBRARY_PATH"] if env.get("LD_LIBRARY_PATH") else "")
-    return run_in_subprocess("steepland.ecos_run", "Ecos", ssp, stop_time, out, scenario, timeout, env)
+    return run_in_subprocess("steepland.cosim.ecos_run", "Ecos", ssp, stop_time, out, scenario, timeout, env)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """Run a steepland .ssp in libcosim (libcosimpy), an independent master, for comparison.
 
-`python -m steepland.crosscheck SSP OUT.npz STOP [SCENARIO]` runs libcosim in its own
+`python -m steepland.cosim.crosscheck SSP OUT.npz STOP [SCENARIO]` runs libcosim in its own
 process (a crash there cannot take the caller with it) and saves every output of every
 component after every base step, named component.variable, plus `time`.
 """
@@ -77,7 +77,7 @@ def run_libcosim(ssp: str | Path, stop_time: float, scenario: dict | None = None
 
 def run_libcosim_in_subprocess(ssp: str | Path, stop_time: float, out: str | Path,
                                scenario: str | Path | None = None, timeout: float = 600) -> dict[str, np.ndarray]:
-    return run_in_subprocess("steepland.crosscheck", "libcosim", ssp, stop_time, out, scenario, timeout)
+    return run_in_subprocess("steepland.cosim.crosscheck", "libcosim", ssp, stop_time, out, scenario, timeout)
 
 
 def run_in_subprocess(module: str, label: str, ssp: str | Path, stop_time: float, out: str | Path,
@@ -97,7 +97,7 @@ def run_in_subprocess(module: str, label: str, ssp: str | Path, stop_time: float
 
 def run_and_save(run, argv: list[str], read=None) -> int:
     """The command line of run_in_subprocess: run(ssp, stop, read(SCENARIO)) saved to
-    OUT.npz; read defaults to steepland.master.read_scenario."""
+    OUT.npz; read defaults to steepland.cosim.master.read_scenario."""
     ssp, out, stop = argv[0], argv[1], float(argv[2])
     scenario = None
     if len(argv) > 3:

@@ -54,7 +54,7 @@ def _count(text: str) -> int:
 
 
 def _cmd_build(args) -> int:
-    from .fmi.builder import available_fmus, build_all
+    from ..fmi.builder import available_fmus, build_all
     if args.aircraft:   # one data file drives the four FMUs and the system
         from .aircraft_build import build_aircraft
         if args.fmu:
@@ -80,14 +80,14 @@ def _cmd_build(args) -> int:
     dest.mkdir(parents=True, exist_ok=True)
     data = {}
     if names is None or "autopilot" in names:   # the autopilot ships the gains designed now, kept in DEST
-        from .design import GAINS_FILE, run_design, write_gains
+        from ..design import GAINS_FILE, run_design, write_gains
         gains_path = write_gains(run_design(), dest / GAINS_FILE)
         data["autopilot"] = {GAINS_FILE: Path(gains_path).read_bytes()}
         print(f"designed {gains_path}")
     for path in build_all(dest, names, data):
         print(f"built {path}")
     if not names:
-        from .system_build import build_system
+        from ..ssp.system_build import build_system
         print(f"built {build_system(dest, Path(args.ssp_dir) if args.ssp_dir else None)}")
     return 0
 
@@ -103,8 +103,8 @@ def _cmd_handover(args) -> int:
 
 
 def _cmd_design(args) -> int:
-    from .design import GAINS_FILE, GAINS_PATH
-    from .design import main as design_main
+    from ..design import GAINS_FILE, GAINS_PATH
+    from ..design import main as design_main
     if args.output is None and not GAINS_PATH.parent.is_dir():   # installed, not a checkout
         args.output = GAINS_FILE   # the current folder: never into the installed package
     return design_main(args)
@@ -146,8 +146,8 @@ def _cmd_bench(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from . import __version__
-    from .flight import DEFAULT_SEED, DEFAULT_STOP_TIME
+    from .. import __version__
+    from ..cosim.flight import DEFAULT_SEED, DEFAULT_STOP_TIME
     parser = _Parser(prog="steepland", description=__doc__)
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     parser.set_defaults(debug=False)
@@ -232,7 +232,9 @@ def build_parser() -> argparse.ArgumentParser:
                                       "(an older checkout), in the same run")
     p.set_defaults(func=_cmd_bench)
 
-    from .campaign.cli import add_parser as add_campaign_parser  # `steepland campaign run|report`
+    from ..campaign.cli import (
+        add_parser as add_campaign_parser,  # `steepland campaign run|report`
+    )
     add_campaign_parser(sub)
 
     return parser
@@ -240,8 +242,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from .master import MasterError
-    from .ssp.archive import ArchiveError
+    from ..cosim.master import MasterError
+    from ..ssp.archive import ArchiveError
     try:
         return args.func(args)
     except (MasterError, ArchiveError) as exc:

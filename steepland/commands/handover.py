@@ -18,11 +18,11 @@ import math
 import shutil
 from pathlib import Path
 
-from . import aircraft_data
-from .design.pipeline import GAINS_FILE, dumps, gains_dict, run_design
+from .. import aircraft_data
+from ..design.pipeline import GAINS_FILE, dumps, gains_dict, run_design
 
 HERE = Path(__file__).resolve().parent
-AUTOPILOT_DIR = HERE.parents[0] / "fmus" / "autopilot"
+AUTOPILOT_DIR = HERE.parents[1] / "fmus" / "autopilot"
 CROSS_CHECK = ("steepland_autopilot_in.csv", "steepland_autopilot_ref.csv", "steepland_autopilot_ref.opt")
 #: the command outputs: position or rate command, and the sign
 COMMANDS = {"aileron_cmd": "position", "elevator_cmd": "position", "rudder_rate_cmd": "rate",
@@ -118,7 +118,7 @@ def handover_markdown(gains: dict, md, aircraft: str) -> str:
 def start_parameters(gains: dict) -> dict:
     """start.json: the calm 30 deg intercept (fig07_intercept30) for the aircraft of `gains`,
     split by component (the wind FMU is not part of the kit)."""
-    from .scenarios import ALL, for_aircraft
+    from ..ssp.scenarios import ALL, for_aircraft
     values = for_aircraft(ALL["fig07_intercept30"], gains).parameters(gains)
     out: dict[str, dict] = {}
     for key, value in values.items():
@@ -132,7 +132,7 @@ def handover(dest, aircraft: str = "b737") -> list[Path]:
     """Write the kit into dest; return the files written."""
     from fmpy import read_model_description
 
-    from .fmi.builder import FMUS, build_fmu
+    from ..fmi.builder import FMUS, build_fmu
     path = aircraft_data.resolve(aircraft)
     name = aircraft_data.read_meta(path)["aircraft"]
     text = dumps(gains_dict(run_design(aircraft=path)))

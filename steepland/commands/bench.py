@@ -29,8 +29,8 @@ import sys
 import time
 from pathlib import Path
 
-from .flight import DEFAULT_SSP, resolve_scenario, seeded
-from .master import STEP_NS, Master
+from ..cosim.flight import DEFAULT_SSP, resolve_scenario, seeded
+from ..cosim.master import STEP_NS, Master
 
 # ---- the calibration loop ---------------------------------------------------------------------
 # A rigid aircraft's 12 states (body velocities and rates, Euler angles, position), linear
@@ -123,6 +123,17 @@ def load_package(root: Path, alias: str):
     return module
 
 
+def cosim_module(package, name: str):
+    """The co-simulation module `name` (master, instances) of a package from load_package, in
+    either layout: steepland/cosim/ now, steepland/ top level in checkouts before the split."""
+    try:
+        return importlib.import_module(f"{package.__name__}.cosim.{name}")
+    except ModuleNotFoundError as exc:
+        if exc.name != f"{package.__name__}.cosim":
+            raise
+        return importlib.import_module(f"{package.__name__}.{name}")
+
+
 def _clocks() -> tuple[float, float]:
     return time.perf_counter(), time.process_time()
 
@@ -144,7 +155,7 @@ def _master_timer(master_cls, ssp: Path, scenario: dict, stop: float, backend: s
 
 def _libcosim_timer(ssp: Path, scenario: dict, stop: float):
     def run() -> tuple[float, float]:
-        from .crosscheck import libcosim_execution
+        from ..cosim.crosscheck import libcosim_execution
         ex, _ = libcosim_execution(ssp, scenario)
         start = _clocks()
         if not ex.simulate_until(round(stop * 1e9)):

@@ -1,11 +1,17 @@
-"""`steepland modes`: the modes of the paper's linear models (steepland.linear_models)."""
+"""`steepland modes`: the modes of the paper's linear models (steepland.analysis.linear_models)."""
 
 from __future__ import annotations
 
 import math
 from typing import Any
 
-from .linear_models import RHO_DEFAULT, LinearModel, approx_trim, lateral_model, longitudinal_model
+from ..analysis.linear_models import (
+    RHO_DEFAULT,
+    LinearModel,
+    approx_trim,
+    lateral_model,
+    longitudinal_model,
+)
 
 
 def _trim_for(data, airspeed: float, gamma: float, rho: float, trim: Any):
@@ -30,7 +36,7 @@ def _trim_for(data, airspeed: float, gamma: float, rho: float, trim: Any):
 def models(airspeed: float = 61.73, gamma_deg: float = -6.0, data=None, rho: float = RHO_DEFAULT,
            trim: Any = "auto") -> tuple[LinearModel, LinearModel]:
     if data is None:
-        from .aircraft_data import load
+        from ..aircraft_data import load
         data = load()
     gamma = math.radians(gamma_deg)
     tr = _trim_for(data, airspeed, gamma, rho, trim)

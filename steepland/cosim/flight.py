@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..units import UnitError, check_kind
 from .master import Master, MasterError, Result, read_scenario
-from .units import UnitError, check_kind
 
 DEFAULT_SSP = Path("build") / "steepland.ssp"
 TOUCHDOWN = ("time", "x_rwy", "y_rwy", "sink_rate", "theta", "phi", "psi")
