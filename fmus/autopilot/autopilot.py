@@ -23,14 +23,18 @@ from steepland.mls import DEFAULTS as MLS_DEFAULTS
 from steepland.mls import MlsGeometry, mls_position
 
 from . import guidance as gd
+from .approach_speed import DESIGN_MASS, approach_speed
 from .filters import AxisFilter
 from .flare_control import FlareControl
+from .saturation_gain import SaturationGain
 from .innovation_gate import GATE_SIGMA, InnovationGate, implausible
 from .kinematics import Kinematics
 
 GAINS_FILE = "autopilot_gains.json"
 #: m: the most height above the flare path at its engagement the law corrects by itself
 FLARE_LATE_HEIGHT = 5.0
+#: s after the filters start before the heading hold engages (the filters converge first)
+HOLD_DELAY = 5.0
 DEG = math.pi / 180.0
 
 # (name, unit, description): the sensor FMU's Real outputs (fmus/mls_sensors/README.md)
@@ -84,11 +88,16 @@ PARAMETERS = (
     ("radar_switch_height", "m", "MLS elevation no longer used below this estimated height", 10.0, 0.0, 762.0),
     ("initial_wind_x_est", "m/s", "initial steady-wind estimate along runway x (air velocity, head wind < 0)", 0.0, -60.0, 60.0),
     ("initial_wind_y_est", "m/s", "initial steady-wind estimate along runway y (air velocity)", 0.0, -60.0, 60.0),
+    ("gross_weight", "kg", "aircraft gross weight, as a host (FMS) sets it: the approach speed is scheduled "
+     "with it, U0 sqrt(gross_weight / design mass) (approach_speed.py)", DESIGN_MASS, 20000.0, 100000.0),
     ("innovation_gate_sigma", "1", "a filter channel whose innovation exceeds this many of its standard "
      "deviations is rejected (coasts); 0 turns the gate off", GATE_SIGMA, 0.0, 1.0e6),
 )
 #: (name, description, default) of the Boolean parameters
 BOOL_PARAMETERS = (
+    ("hold_while_armed", "before the localizer capture the lateral law holds the heading estimated 5 s after "
+     "the filters start (HDG hold, localizer armed); false (the paper's open-loop filter run): its commands "
+     "stay at trim until the capture", False),
     ("outputs_at_step_end", "the master passes this FMU's outputs on when its 0.1 s step ends (libcosim, "
      "steepland's master); false: at the next 0.05 s communication point", True),
 )
@@ -222,6 +231,13 @@ class Autopilot:
         self.U0, self.T, self.gamma0 = d["U0"], d["T"], d["gamma0"]
         self.alpha0, self.theta0 = d["alpha0"], d["theta0"]
         self.tan_g0 = math.tan(self.gamma0)
+        # the approach speed for this gross weight, as u' (the law's speed reference)
+        self.v_app = approach_speed(float(p["gross_weight"]), self.U0, float(d.get("mass", DESIGN_MASS)))
+        self.du_app = self.v_app / self.U0 - 1.0
+        # the control surfaces' moments go as the dynamic pressure: their commands are
+        # scaled by (U0 / V_app)^2 so that the loop gains stay the designed ones (1 at the
+        # design mass)
+        self.k_qbar = (self.U0 / self.v_app) ** 2
         self.kin = Kinematics(g)
         self.lat = AxisFilter(g["lateral"]["filter"])
         self.lon = AxisFilter(g["longitudinal"]["filter"])
@@ -245,6 +261,7 @@ class Autopilot:
 
         ac = g["aircraft"]
         self.ac = ac
+        self.elevator_gain = SaturationGain(ac["elevator_min"], ac["elevator_max"], self.T)
         self.thrust_unit = d["thrust_unit"]
         self.geometry = MlsGeometry.from_runway(
             p["runway_length"], p["gpip_from_threshold"], p["az_antenna_beyond_stop_end"],
@@ -287,9 +304,12 @@ class Autopilot:
         self.flare_shift = 0.0             # m: flare path moved along x when engaged late
         self.t_final = math.nan
         self.psi_crab = 0.0
+        self.psi_hold = math.nan           # heading held while the localizer is armed
+        self.t_init = math.nan             # when the filters started
         self.h_hold = 0.0
         self.h_final0 = 0.0
         self.flare_ctl.reset()
+        self.elevator_gain.reset()
         self.eta_pred = None               # (eta_lat, eta_lon, xi_lat, xi_lon) at X^_k
         self.X_out = None                  # the predicted state the outputs report
         self.last_valid = {n: math.nan for n in MEAS_NAMES}
@@ -384,6 +404,7 @@ class Autopilot:
         self.lon.X = Xo
         self.eta_pred = self._eta(Xl, Xo)
         self.initialized = True
+        self.t_init = self.t
         return True
 
     def _equilibrium(self, u_d: float, hdot6: float, W, eta3) -> np.ndarray:
@@ -513,6 +534,14 @@ class Autopilot:
         eta_lat, eta_lon, _, _ = self._eta(Xl, Xo)
         # guidance on the filtered estimates of this sample
         self._modes(Xl, Xo)
+        if self.lat_mode == gd.LAT_ARMED and not math.isfinite(self.psi_hold) and \
+                self.params["hold_while_armed"] and self.t - self.t_init >= HOLD_DELAY:
+            # a real autopilot flies the intercept heading (HDG hold, localizer armed) until
+            # the capture: in turbulence the free airframe wanders off the intercept track
+            # and can miss eq 111; engaged once the filter has converged from its start
+            self.psi_hold = float(Xl[1])
+            self.notes.append(f"t = {self.t:.2f} s: heading hold {math.degrees(self.psi_hold):.1f} deg "
+                              f"(localizer armed)")
         # prediction to the next sample: the command computed last step applies over it (or,
         # when the master passes the outputs on at the end of the autopilot's step, over its
         # second half, the one before over its first half)
@@ -532,10 +561,12 @@ class Autopilot:
         # the command, from the prediction (eq 109)
         u_lat_next = np.zeros(2)
         u_lon_next = np.zeros(3)
-        if self.lat_mode != gd.LAT_ARMED:
-            u_lat_next = self._lateral_law(t_app, XlA, XoA)
+        if self.lat_mode != gd.LAT_ARMED or math.isfinite(self.psi_hold):
+            u_lat_next = self._lateral_law(t_app, XlA, XoA) * self.k_qbar
         if self.vert_mode != gd.VERT_ARMED:
             u_lon_next = self._longitudinal_law(t_app, XlA, XoA)
+            u_lon_next[:2] *= self.k_qbar         # elevator, stabilizer (not the throttle)
+            u_lon_next[0] = self.elevator_gain.apply(float(u_lon_next[0]))
         self.eta_pred = eta_next             # the next sample's pseudo-measurements use it
         if commands is not None:
             u_lat_next, u_lon_next = np.asarray(commands[0], float), np.asarray(commands[1], float)
@@ -672,7 +703,16 @@ class Autopilot:
         e = self._estimates(Xl, Xo)
         wx, wy = self._winds(Xl, Xo)
         A = self.law_l["A"]
-        if self.lat_mode != gd.LAT_DECRAB:
+        if self.lat_mode == gd.LAT_ARMED:
+            # heading hold: wings level at the held heading with no aerodynamic sideslip;
+            # the lateral position is not a goal yet (its desired value moves with the
+            # estimate, so that neither He nor zeta acts on it)
+            psi = self.psi_hold
+            beta = (math.cos(psi) * wy - math.sin(psi) * wx) / self.U0
+            z = np.array([0.0, psi, beta, 0.0, 0.0, float(Xl[5]), 0.0])
+            zdot = np.zeros(7)
+            zdot[5] = float(A[5] @ z)
+        elif self.lat_mode != gd.LAT_DECRAB:
             psi, beta = self._crab(e, wx, wy)
             z = np.array([0.0, psi, beta, 0.0, 0.0, 0.0, 0.0])
             zdot = np.zeros(7)
@@ -729,7 +769,7 @@ class Autopilot:
         z5dot = (-hdot_d + self.tan_g0 * xdot) / U0                         # eq 121
         Wo = Xo[9:15]
         _, _, _, xi_lon = self.eta_pred
-        z2 = -(float(self.Cw9[0] @ Wo) + xi_lon[0])                         # eq 115
+        z2 = self.du_app - (float(self.Cw9[0] @ Wo) + xi_lon[0])            # eq 115 at V_app
         if retard:
             z2 = self.flare_ctl.speed_reference(z2, e["u"], U0)
         z2dot = -float(self.Cw9[0] @ (self.Aw_lon @ Wo))                    # eq 116

@@ -18,7 +18,12 @@ A run's parameters are assembled in this order (later steps win):
 7. the campaign's own quantities, ``approach.intercept`` and ``steady_wind.head`` /
    ``steady_wind.cross`` (mapped to aircraft.x0_rwy/y0_rwy/psi0 and
    wind.wind_speed/wind_from);
-8. additive dispersions (``add = true``): the draw is added to the value so far.
+8. additive dispersions (``add = true``): the draw is added to the value so far;
+9. the gross weight, as a host tells an FMS: when a run sets ``aircraft.mass`` and the
+   system's autopilot has a ``gross_weight`` parameter the run does not set, the autopilot
+   gets the aircraft's mass, and the aircraft's initial airspeed (``aircraft.airspeed0``,
+   unless the run sets it) becomes the approach speed the autopilot schedules for it
+   (steepland_autopilot.approach_speed), so that the run starts at its approach speed.
 """
 
 from __future__ import annotations
@@ -394,6 +399,7 @@ class ResolvedCampaign:
             if name not in PSEUDO and d.add:
                 base = self.value_of(values, name)
                 values[name] = (base or 0.0) + draws[name]
+        self._gross_weight(values)
         return {k: _cast(self.variables[k], v) for k, v in values.items()}
 
     def _intercept(self, values: dict, chi: float, add: bool) -> None:
@@ -405,6 +411,19 @@ class ResolvedCampaign:
         p = Scenario("campaign", "", intercept_deg=math.degrees(chi), airspeed=airspeed).parameters()
         for k in ("aircraft.x0_rwy", "aircraft.y0_rwy", "aircraft.psi0"):
             values[k] = p[k]
+
+    def _gross_weight(self, values: dict) -> None:
+        """Step 9 of the module's list: one mass for the aircraft and the autopilot's FMS."""
+        from steepland_autopilot.approach_speed import approach_speed
+        explicit = set(self.spec.constants) | set(self.dispersions)
+        if "aircraft.mass" not in explicit or "autopilot.gross_weight" not in self.variables \
+                or "autopilot.gross_weight" in explicit:
+            return
+        mass = float(values["aircraft.mass"])
+        values["autopilot.gross_weight"] = mass
+        if "aircraft.airspeed0" in self.variables and "aircraft.airspeed0" not in explicit:
+            design = float(self.value_of(values, "aircraft.airspeed0") or 61.73)
+            values["aircraft.airspeed0"] = approach_speed(mass, design)
 
     def _steady_wind(self, values: dict, draws: dict) -> None:
         w = float(self.value_of(values, "wind.wind_speed") or 0.0)
@@ -431,6 +450,8 @@ class ResolvedCampaign:
                 names |= {"wind.wind_speed", "wind.wind_from"}
             else:
                 names.add(name)
+        if "aircraft.mass" in self.dispersions:     # step 9: the FMS's gross weight follows
+            names |= {n for n in ("autopilot.gross_weight", "aircraft.airspeed0") if n in self.variables}
         if len(self.cases) > 1:
             keys = set().union(*[set(c) for c in self.cases])
             names |= {k for k in keys if len({json.dumps(c.get(k, self.base.get(k))) for c in self.cases}) > 1}
