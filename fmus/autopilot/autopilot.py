@@ -704,14 +704,14 @@ class Autopilot:
         wx, wy = self._winds(Xl, Xo)
         A = self.law_l["A"]
         if self.lat_mode == gd.LAT_ARMED:
-            # heading hold: wings level at the held heading with no aerodynamic sideslip;
-            # the lateral position is not a goal yet (its desired value moves with the
-            # estimate, so that neither He nor zeta acts on it)
-            psi = self.psi_hold
-            beta = (math.cos(psi) * wy - math.sin(psi) * wx) / self.U0
-            z = np.array([0.0, psi, beta, 0.0, 0.0, float(Xl[5]), 0.0])
+            # heading hold: wings level at the held heading; neither the lateral position
+            # nor the sideslip is a goal yet (their desired values move with the estimates,
+            # so that neither He nor zeta acts on them): the steady-wind estimate that a
+            # sideslip goal would need is still converging (up to 10 m/s off in a 25 kt
+            # head wind, and the aileron then went to its stop)
+            z = np.array([0.0, self.psi_hold, float(Xl[2]), 0.0, 0.0, float(Xl[5]), 0.0])
             zdot = np.zeros(7)
-            zdot[5] = float(A[5] @ z)
+            zdot[2], zdot[5] = float(A[2] @ z), float(A[5] @ z)
         elif self.lat_mode != gd.LAT_DECRAB:
             psi, beta = self._crab(e, wx, wy)
             z = np.array([0.0, psi, beta, 0.0, 0.0, 0.0, 0.0])
