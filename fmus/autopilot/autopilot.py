@@ -90,6 +90,8 @@ PARAMETERS = (
     ("initial_wind_y_est", "m/s", "initial steady-wind estimate along runway y (air velocity)", 0.0, -60.0, 60.0),
     ("gross_weight", "kg", "aircraft gross weight, as a host (FMS) sets it: the approach speed is scheduled "
      "with it, U0 sqrt(gross_weight / design mass) (approach_speed.py)", DESIGN_MASS, 20000.0, 100000.0),
+    ("capture_delay", "s", "the localizer capture is not engaged before this time after the filters start "
+     "(their steady-wind estimate converges first; 0: the paper's eq 111 at once)", 0.0, 0.0, 600.0),
     ("innovation_gate_sigma", "1", "a filter channel whose innovation exceeds this many of its standard "
      "deviations is rejected (coasts); 0 turns the gate off", GATE_SIGMA, 0.0, 1.0e6),
 )
@@ -625,7 +627,8 @@ class Autopilot:
             # heading the law would hold (0 in still air)
             wx, wy = self._winds(Xl, Xo)
             psi_crab, _ = self._crab(e, wx, wy)
-            if gd.localizer_capture_criterion(e["y"], e["psi"] - psi_crab, self.U0, self.ratio_loc):
+            if gd.localizer_capture_criterion(e["y"], e["psi"] - psi_crab, self.U0, self.ratio_loc) and \
+                    t - self.t_init >= p["capture_delay"]:
                 self.lat_mode = gd.LAT_CAPTURE
                 self.t_engage_lat = t
                 self.h_hold = e["h"]
