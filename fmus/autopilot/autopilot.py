@@ -628,7 +628,7 @@ class Autopilot:
             wx, wy = self._winds(Xl, Xo)
             psi_crab, _ = self._crab(e, wx, wy)
             if gd.localizer_capture_criterion(e["y"], e["psi"] - psi_crab, self.U0, self.ratio_loc) and \
-                    t - self.t_init >= p["capture_delay"]:
+                    not t - self.t_init < p["capture_delay"]:     # (t_init NaN: state set directly)
                 self.lat_mode = gd.LAT_CAPTURE
                 self.t_engage_lat = t
                 self.h_hold = e["h"]
