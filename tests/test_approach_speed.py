@@ -8,14 +8,13 @@ import math
 
 import numpy as np
 import pytest
+from test_robustness_campaign import FILE
 
 from steepland.campaign.spec import ResolvedCampaign, load
-from steepland.closed_loop import Scenario, fly
+from steepland.cosim.closed_loop import Scenario, fly
 from steepland_autopilot.approach_speed import DESIGN_MASS, RATIO_MAX, approach_speed
 from steepland_autopilot.autopilot import Autopilot
 from steepland_autopilot.saturation_gain import K_MIN, SaturationGain
-
-from test_robustness_campaign import FILE
 
 
 def test_speed_goes_as_the_square_root_of_the_weight():

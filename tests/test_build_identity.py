@@ -7,9 +7,11 @@ ssp=...)` (seed 1) on the system of those four FMUs, touchdown values printed wi
 The digest covers every file of the archive except the compiled binaries (they depend on the
 machine's C compiler) and the layer file (it records the Python the FMU was built with); the
 modelDescription.xml enters with its GUID blanked, because the GUID hashes the binaries too.
-The move changed one byte range only: fmus/autopilot/README.md (shipped in the FMU as
-documentation/README.md) names the new path of steepland/cosim/closed_loop.py; the autopilot
-digest was re-recorded for it, the other three and the touchdown are unchanged.
+The autopilot digest was re-recorded after `int` was merged in (issue 11 changed the autopilot
+model); built from `int` + the ruff commit without the move, the four archives compared entry
+by entry with the moved tree's: aircraft, wind and sensors byte-identical, the autopilot
+differing only in documentation/README.md (its README names steepland/cosim/closed_loop.py)
+and so in its GUID. The touchdown was the same before and after.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -28,7 +30,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "61eb10e826dd31c20afaa66e826cd751defb41cb033b564d9002403cdad4d1e5",
-    "autopilot": "15795c7cf5b06b00b5145efdc79f1fa7ce7774ea46c35d3b5a6a0fdca5624176",  # README path, see above
+    "autopilot": "5272da38628169ce6b68312745c821b5b3bb5c342868d9316a9ce6b67208f381",
     "mls_sensors": "90bb9b635cbd79544326ba6795ec9b3987259927366b955892811a2856fec74a",
     "wind": "f5fd80748e50d8d4c803aafc07af5837bfcdb7cedecb6b59a1421e182bd6963f",
 }

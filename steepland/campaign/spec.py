@@ -514,7 +514,7 @@ class ResolvedCampaign:
         return {k: _cast(self.variables[k], v) for k, v in values.items()}
 
     def _intercept(self, values: dict, chi: float, add: bool) -> None:
-        """The paper's geometry (steepland.scenarios): the start point for intercept angle chi."""
+        """The paper's geometry (steepland.ssp.scenarios): the start point for intercept angle chi."""
         from ..ssp.scenarios import Scenario
         if add:
             chi = float(self.value_of(values, "aircraft.psi0") or 0.0) + chi
