@@ -11,7 +11,8 @@ The autopilot digest was re-recorded after `int` was merged in (issue 11 changed
 model); built from `int` + the ruff commit without the move, the four archives compared entry
 by entry with the moved tree's: aircraft, wind and sensors byte-identical, the autopilot
 differing only in documentation/README.md (its README names steepland/cosim/closed_loop.py)
-and so in its GUID. The touchdown was the same before and after.
+and so in its GUID. The touchdown was the same before and after. Re-recorded once more when
+Autopilot._outputs became the public Autopilot.outputs (a rename in its model code).
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -30,7 +31,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "61eb10e826dd31c20afaa66e826cd751defb41cb033b564d9002403cdad4d1e5",
-    "autopilot": "5272da38628169ce6b68312745c821b5b3bb5c342868d9316a9ce6b67208f381",
+    "autopilot": "3d2e869a1978fe1794cdea4103cae908021585d3feef3e3c559ffae80e043155",
     "mls_sensors": "90bb9b635cbd79544326ba6795ec9b3987259927366b955892811a2856fec74a",
     "wind": "f5fd80748e50d8d4c803aafc07af5837bfcdb7cedecb6b59a1421e182bd6963f",
 }

@@ -28,7 +28,7 @@ from steepland.campaign.store import read_runs
 from steepland.ssp.pack import pack, system_files
 from steepland.ssp.scenarios import ALL
 from steepland.ssp.system import COMPONENTS, ssv_text
-from steepland.ssp.system_build import _variable_table
+from steepland.ssp.system_build import variable_table
 
 REPO = Path(__file__).resolve().parents[1]
 OPEN_LOOP = COMPONENTS[:3]  # aircraft, wind, sensors
@@ -47,7 +47,7 @@ def ssp(built_fmu, tmp_path_factory):
     d = tmp_path_factory.mktemp("campaign_ssp")
     (d / "scenarios").mkdir()
     (d / "SystemStructure.ssd").write_text(system_files(build, OPEN_LOOP))
-    types, units = _variable_table(build, OPEN_LOOP)
+    types, units = variable_table(build, OPEN_LOOP)
     names = {s.name for s in OPEN_LOOP}
     scenarios = {s.name: s.parameters() for s in ALL.values()}
     scenarios["descent60"] = DESCENT

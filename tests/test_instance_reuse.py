@@ -54,7 +54,7 @@ def test_a_reset_instance_flies_like_a_fresh_one(system):
     with Master(system, {}, reuse_instances=True) as m:
         instances = None
         for values in runs:
-            m.parameters = m._check_parameters(values)
+            m.parameters = m.check_parameters(values)
             reused.append(m.run(STOP, stop_on=None))
             now = [c.fmu for c in m.components.values()]
             assert instances is None or now == instances, "the instances were not kept"

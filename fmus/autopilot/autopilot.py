@@ -522,7 +522,7 @@ class Autopilot:
                     self.bad["_init"] = "waiting"
                     self.warnings.append(f"t = {self.t:.2f} s: filters not initialised yet: no valid "
                                          f"{', '.join(missing)}; commands held at trim")
-                return self._outputs()
+                return self.outputs()
             self.bad.pop("_init", None)
         U0, T = self.U0, self.T
         h_est = -float(self.lon.X[5]) * U0
@@ -578,7 +578,7 @@ class Autopilot:
             u_lat_next, u_lon_next = self._limit(u_lat_next, u_lon_next, XlA, XoA)
         self.u_lat_prev, self.u_lat = self.u_lat, u_lat_next
         self.u_lon_prev, self.u_lon = self.u_lon, u_lon_next
-        return self._outputs()
+        return self.outputs()
 
     # ---- modes --------------------------------------------------------------------------
 
@@ -824,7 +824,8 @@ class Autopilot:
 
     # ---- outputs ------------------------------------------------------------------------
 
-    def _outputs(self) -> dict:
+    def outputs(self) -> dict:
+        """The command and estimate outputs of the last step, by FMU output name."""
         o = {"aileron_cmd": float(self.u_lat[0]), "rudder_rate_cmd": float(self.u_lat[1]),
              "elevator_cmd": float(self.u_lon[0]), "stabilizer_rate_cmd": float(self.u_lon[1]),
              "throttle_rate_cmd": float(self.u_lon[2]),

@@ -102,7 +102,7 @@ class AutopilotFMU(Fmi2Slave):
             name = ("el_antenna_x" if "el_antenna_x" in msg else
                     "touchdown_sink_rate" if "sink rate" in msg else "flare_height")
             raise ModelInputError(name, params[name], msg) from None
-        self._publish_outputs(self.core._outputs())
+        self._publish_outputs(self.core.outputs())
 
     def step(self, t: float, dt: float) -> None:
         d = self.__dict__

@@ -130,7 +130,7 @@ def execute(task: dict, sha: str, fallback_ssp: str, reuse: bool = True) -> dict
             m = _master(sha, fallback_ssp, reuse)
             for c in m.components.values():
                 c.messages.clear()
-            m.parameters = m._check_parameters(task["parameters"])
+            m.parameters = m.check_parameters(task["parameters"])
             res = m.run(task["stop_time"], record=record)
             STATS["runs"] += 1
             landed = f"{TD_COMPONENT}.touchdown" in res and bool(res[f"{TD_COMPONENT}.touchdown"][-1])

@@ -363,7 +363,7 @@ class ResolvedCampaign:
             self.variables = {f"{c.name}.{v.name}": Variable(v.type, v.causality, _start(v), v.unit)
                               for c in m.components.values() for v in c.md.modelVariables}
             self.components = list(m.components)
-            binding = m._system_binding()
+            binding = m.system_binding()
             try:
                 self.base = binding if spec.scenario is None else resolve_scenario(spec.scenario, self.ssp, m)
                 self.cases = [resolve_scenario(c, self.ssp, m) if isinstance(c, str) else dict(c)

@@ -194,7 +194,7 @@ def fly(scn: Scenario | None = None, gains: dict | None = None, stop_at_touchdow
     ap_params = {"outputs_at_step_end": scn.hold_autopilot_outputs}
     ap_params.update(scn.autopilot_params)
     ap = Autopilot(g, ap_params)
-    ap_out = ap._outputs()
+    ap_out = ap.outputs()
     ap_next = None                         # computed but not yet passed on (hold_autopilot_outputs)
     rec_t, rec = [], {"truth": {}, "wind": {}, "sensors": {}, "ap": {}}
     notes, warnings, ap_inputs = [], [], []

@@ -193,7 +193,7 @@ def fly(scenario="default", seed: int | None = DEFAULT_SEED, overrides: dict | N
         check_values(values, m, source)
         check_values(overrides or {}, m, "overrides")
         values = seeded({**values, **(overrides or {})}, seed, m.components)
-        m.parameters = m._check_parameters(values)
+        m.parameters = m.check_parameters(values)
         units = signal_units(m)
         result = m.run(stop_time, record=record, progress=progress)
     return Flight(result, values, seed, {k: units.get(k) for k in result.keys()})

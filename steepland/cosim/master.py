@@ -239,10 +239,10 @@ class Master:
             self.components = self._load_components()
             self.links = self._load_links()
             if scenario is None:
-                scenario = self._system_binding()
+                scenario = self.system_binding()
             elif not isinstance(scenario, dict):
                 scenario = read_scenario(scenario, self.root / "scenarios")
-            self.parameters = self._check_parameters(scenario)
+            self.parameters = self.check_parameters(scenario)
         except (ArchiveError, MasterError):
             self.close()
             raise
@@ -324,7 +324,8 @@ class Master:
             links.append(link)
         return links
 
-    def _system_binding(self) -> dict:
+    def system_binding(self) -> dict:
+        """The parameter values the .ssd binds for the whole system (its .ssv sources)."""
         values = {}
         for b in self._ssd_xml.findall("ssd:System/ssd:ParameterBindings/ssd:ParameterBinding", NS):
             source = b.get("source")
@@ -335,7 +336,8 @@ class Master:
                 values.update(read_scenario(path))
         return values
 
-    def _check_parameters(self, scenario: dict) -> dict[str, tuple[Port, object]]:
+    def check_parameters(self, scenario: dict) -> dict[str, tuple[Port, object]]:
+        """component.variable -> value, each name checked against the system: -> (port, value)."""
         out = {}
         for key, value in scenario.items():
             comp, _, var = key.partition(".")

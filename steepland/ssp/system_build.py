@@ -17,7 +17,7 @@ from .system import COMPONENTS, parameter_set, ssv_text
 REPO_SSP = Path(__file__).resolve().parents[2] / "ssp"
 
 
-def _variable_table(build: Path, specs) -> tuple[dict[str, str], dict[str, str | None]]:
+def variable_table(build: Path, specs) -> tuple[dict[str, str], dict[str, str | None]]:
     types, units = {}, {}
     for spec in specs:
         md = read_model_description(str(build / f"{spec.fmu}.fmu"))
@@ -36,7 +36,7 @@ def write_ssp_folder(build: Path, ssp_dir: Path, gains: dict | None = None) -> t
     specs = tuple(s for s in COMPONENTS if (build / f"{s.fmu}.fmu").exists())
     names = {s.name for s in specs}
     (ssp_dir / "scenarios").mkdir(parents=True, exist_ok=True)
-    types, units = _variable_table(build, specs)
+    types, units = variable_table(build, specs)
     scenarios = sorted(ALL.values(), key=lambda sc: sc.name != "default")
     if gains is not None:
         scenarios = [for_aircraft(sc, gains) for sc in scenarios]
