@@ -12,7 +12,9 @@ model); built from `int` + the ruff commit without the move, the four archives c
 by entry with the moved tree's: aircraft, wind and sensors byte-identical, the autopilot
 differing only in documentation/README.md (its README names steepland/cosim/closed_loop.py)
 and so in its GUID. The touchdown was the same before and after. Re-recorded once more when
-Autopilot._outputs became the public Autopilot.outputs (a rename in its model code).
+Autopilot._outputs became the public Autopilot.outputs (a rename in its model code), and for
+all four when the FMU layer's fast input set (steepland/runtime/slave.py, bundled in every FMU)
+took its "plain input" names from the layer's one per-variable table instead of a second test.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -30,10 +32,10 @@ import steepland
 from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
-    "aircraft": "61eb10e826dd31c20afaa66e826cd751defb41cb033b564d9002403cdad4d1e5",
-    "autopilot": "3d2e869a1978fe1794cdea4103cae908021585d3feef3e3c559ffae80e043155",
-    "mls_sensors": "90bb9b635cbd79544326ba6795ec9b3987259927366b955892811a2856fec74a",
-    "wind": "f5fd80748e50d8d4c803aafc07af5837bfcdb7cedecb6b59a1421e182bd6963f",
+    "aircraft": "6b1627863df041c4fdeb861bd4eca315e656d084d2d94fc40124f27240213a58",
+    "autopilot": "6c68d5c057f9edfa4bd9bd900f7830fb2fd2f2d1962e3a3c4324bd0e03849dc9",
+    "mls_sensors": "b19330f9ec9368ca2051f5b7f6bcaa48b6f36d6ba5d5e2346763c9e096ff816b",
+    "wind": "0654940c252f66992f7653d878f0ea56b69e51c419581363a0e0bf890c740c5b",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit

@@ -37,9 +37,8 @@ def build_aircraft(aircraft: str, dest: Path | None = None) -> list[Path]:
     from ..ssp.system_build import build_system
     path = aircraft_data.resolve(aircraft)
     meta = aircraft_data.read_meta(path)
-    aircraft_data.load(path)
+    design = run_design(aircraft=path)      # loads and checks the whole data file first
     dest = Path(dest) if dest is not None else Path("build") / meta["name"]
-    design = run_design(aircraft=path)
     text = dumps(gains_dict(design))
     dest.mkdir(parents=True, exist_ok=True)
     gains_path = dest / GAINS_FILE

@@ -82,7 +82,7 @@ def _cmd_build(args) -> int:
     if names is None or "autopilot" in names:   # the autopilot ships the gains designed now, kept in DEST
         from ..design import GAINS_FILE, run_design, write_gains
         gains_path = write_gains(run_design(), dest / GAINS_FILE)
-        data["autopilot"] = {GAINS_FILE: Path(gains_path).read_bytes()}
+        data["autopilot"] = {GAINS_FILE: gains_path.read_bytes()}
         print(f"designed {gains_path}")
     for path in build_all(dest, names, data):
         print(f"built {path}")

@@ -423,9 +423,7 @@ class Fmi2Slave:
                 self.__dict__.update(zip(names, values))
                 self._stale = True
                 return
-            setters = self._setters
-            if setters is None:
-                setters = self._setters = [v.name if v.causality == "input" else None for v in self._vars]
+            setters = self._input_setters()
             for vr, value in zip(vrs, values):
                 name = setters[vr]
                 if name is None:  # a parameter or not settable: the checked path
@@ -436,12 +434,20 @@ class Fmi2Slave:
         except Exception as exc:
             self._internal_error("fmi2Set*", exc)
 
+    def _input_setters(self) -> list[str | None]:
+        """Per value reference: the attribute name if it is an input (always settable), else None."""
+        if self._setters is None:
+            self._setters = [v.name if v.causality == "input" else None for v in self._vars]
+        return self._setters
+
     def _plain_input_names(self, vrs: tuple) -> tuple | None:
-        """The names of vrs if every one is an input (always settable), else None: a set
-        with a parameter or a non-settable variable takes the checked per-value path."""
-        if not vrs or any(not 0 <= vr < len(self._vars) or self._vars[vr].causality != "input" for vr in vrs):
+        """The names of vrs if every one is an input, else None: a set with a parameter or
+        a non-settable variable takes the checked per-value path."""
+        setters = self._input_setters()
+        if not vrs or any(not 0 <= vr < len(setters) for vr in vrs):
             return None
-        return tuple(self._vars[vr].name for vr in vrs)
+        names = tuple(setters[vr] for vr in vrs)
+        return None if None in names else names
 
     def _set_checked(self, var: Variable, value) -> None:
         if var.causality not in ("input", "parameter"):
