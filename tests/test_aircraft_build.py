@@ -5,6 +5,7 @@ field before any FMU is written."""
 
 from __future__ import annotations
 
+import math
 import re
 import subprocess
 import sys
@@ -110,7 +111,32 @@ def test_a_design_file_beside_the_data_overrides_the_default_weights(tmp_path):
     (tmp_path / "md11_design.toml").write_text("[longitudinal.control]\ndelta_e_deg = 6.0\n")
     tuned = gains_dict(run_design(aircraft=data))
     assert tuned["config_sha256"] != plain["config_sha256"]
-    assert tuned["longitudinal"]["law"]["R"][0][0] == pytest.approx(plain["longitudinal"]["law"]["R"][0][0] / 4.0)
+    # the override's value is taken as it stands, not rescaled by the control power
+    assert tuned["longitudinal"]["law"]["R"][0][0] == pytest.approx(1.0 / math.radians(6.0) ** 2)
+    assert plain["longitudinal"]["law"]["R"][0][0] != pytest.approx(1.0 / math.radians(6.0) ** 2)
+
+
+def test_the_control_weights_follow_the_control_power_of_the_airframe():
+    from steepland.design.control_authority import CONTROLS, authorities, scaled_controls
+    from steepland.design.pipeline import aircraft_config, load_config
+    cfg, _ = load_config()
+    b737 = aircraft_data.load()
+    md11 = aircraft_data.load(aircraft_data.resolve("md11"))
+    # the reference keeps its configured weights exactly (its gains stay byte for byte)
+    assert all(v == cfg[t]["control"][k] for (t, k), v in scaled_controls(cfg, b737, b737).items())
+    assert aircraft_config("b737")[0] == cfg
+    mine, ref = authorities(md11), authorities(b737)
+    # the MD-11 data's elevator pitches it with about a quarter of the 737's acceleration per rad
+    assert 3.5 < ref[("longitudinal", "delta_e_deg")] / mine[("longitudinal", "delta_e_deg")] < 4.5
+    got = aircraft_config("md11")[0]
+    for (t, k), (_, limit) in CONTROLS.items():
+        v = got[t]["control"][k]
+        effect = v * mine[(t, k)]
+        if v < limit(md11):      # the same acceleration as the configured value on the 737
+            assert effect == pytest.approx(cfg[t]["control"][k] * ref[(t, k)], rel=1e-12), k
+        else:                    # capped at the MD-11's actuator limit
+            assert v == pytest.approx(limit(md11), rel=1e-12) and effect < cfg[t]["control"][k] * ref[(t, k)], k
+    assert got["longitudinal"]["control"]["delta_e_deg"] == pytest.approx(12.08, abs=0.01)
 
 
 def test_the_md11_lands_the_default_scenario(tmp_path_factory):
@@ -124,3 +150,19 @@ def test_the_md11_lands_the_default_scenario(tmp_path_factory):
     assert abs(td["sink_rate"]) < 3.05                 # the touchdown box's sink limit
     assert abs(td["y_rwy"]) + half_track < 21.3        # both main gears inside 21.3 m (70 ft)
     assert 0.0 < td["x_rwy"] < 2743.2 - 304.8          # on the runway, past the GPIP
+    # inside the touchdown box's long limit, 823 m past the threshold = 518 m past the GPIP
+    # (measured 491.9 m at 1.78 m/s; 627.5 m before the control weights followed the airframe)
+    assert td["x_rwy"] < 823.0 - 304.8
+
+
+def test_the_md11_campaign_reports_its_own_gear_and_wingtip():
+    from steepland.campaign.report import strike_bank_angle
+    from steepland.campaign.spec import CampaignError, load, report_limits
+    spec = load(Path(__file__).parents[1] / "campaigns" / "robustness_md11.toml")
+    assert spec.report["aircraft"] == "md11"
+    assert report_limits({"aircraft": "md11"}, "--set") == {"aircraft": "md11"}
+    with pytest.raises(CampaignError, match="aircraft = 3"):
+        report_limits({"aircraft": 3}, "--set")
+    md11 = aircraft_data.load(aircraft_data.resolve("md11"))
+    # the same rule on the MD-11's gear track, span and thrust line: a different angle
+    assert math.degrees(strike_bank_angle(md11)[0]) != pytest.approx(math.degrees(strike_bank_angle()[0]), abs=0.5)

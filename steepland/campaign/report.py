@@ -49,7 +49,7 @@ FT = 0.3048
 #: lower angle) is used: conservative for the shorter -200.
 TAIL_STRIKE_PITCH_DEG = 13.4
 DEFAULTS = {"gpip_from_threshold": None, "long_m": 823.0, "short_m": 60.0, "lateral_m": 21.3,
-            "sink_rate_max": 3.05, "bank_limit_deg": None, "pitch_limit_deg": TAIL_STRIKE_PITCH_DEG,
+            "sink_rate_max": 3.05, "aircraft": None, "bank_limit_deg": None, "pitch_limit_deg": TAIL_STRIKE_PITCH_DEG,
             "alpha": 0.05, "bootstrap": 1000, "worst": 10}
 GPIP_FROM_THRESHOLD = 304.8       # m, the sensor FMU's default (1,000 ft)
 #: B-737-100/200 wing dihedral, deg (published Boeing 737 figure; the data set has no wing height)
@@ -242,7 +242,15 @@ def analyse(out: str | Path, limits: dict | None = None) -> dict:
     status = np.asarray(table.column("status").to_pylist())
     landed = cols["landed"].astype(bool) & (status == "ok")
     td = {k: v[landed].astype(float) for k, v in cols.items() if k.startswith("td_")}
-    gear = gear_positions(td)
+    # the gear tyres and the wingtip of the campaign's airframe (default: the B-737's data set)
+    data = None
+    if lim["aircraft"] is not None:
+        from ..runtime import aircraft_data
+        try:
+            data = aircraft_data.load(aircraft_data.resolve(lim["aircraft"]))
+        except ValueError as exc:
+            raise CampaignError(f"[report] aircraft = {lim['aircraft']!r}: {exc}") from None
+    gear = gear_positions(td, data)
     gpip, gpip_source = _gpip([s for s, ok in zip(table.column("parameters").to_pylist(), landed) if ok],
                               lim["gpip_from_threshold"])
     x_thr = gear["x_contact"] + gpip
@@ -252,7 +260,7 @@ def analyse(out: str | Path, limits: dict | None = None) -> dict:
         bank = math.radians(float(lim["bank_limit_deg"]))
         bank_text = f"{float(lim['bank_limit_deg']):g} deg (campaign [report])"
     else:
-        bank, bank_text = strike_bank_angle()
+        bank, bank_text = strike_bank_angle(data)
     L = float(lim["lateral_m"])
     crit = {
         "long": ([x_thr], [("upper", float(lim["long_m"]))], x_thr > float(lim["long_m"]),

@@ -72,6 +72,8 @@ REPORT_VALUES = {
     "sink_rate_max": ("a sink rate in m/s > 0", lambda v: _real(v) and v > 0),
     "bank_limit_deg": ("an angle in deg > 0", lambda v: _real(v) and v > 0),
     "pitch_limit_deg": ("an angle in deg > 0", lambda v: _real(v) and v > 0),
+    "aircraft": ("a known aircraft data set (`steepland aircraft`) or a data file",
+                 lambda v: isinstance(v, str) and v != ""),
     "alpha": ("a number in (0, 1)", lambda v: _real(v) and 0 < v < 1),
     "bootstrap": ("a whole number >= 1", lambda v: _whole(v) and v >= 1),
     "worst": ("a whole number >= 0", lambda v: _whole(v) and v >= 0),

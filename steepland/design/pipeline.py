@@ -8,8 +8,10 @@
 The design point (airspeed, flight path, density), the trim, the limits and every
 aircraft constant come from the aircraft data file (steepland.runtime.aircraft_data); the design
 configuration holds the weights and noise levels. Another aircraft is designed with the
-default configuration and, if steepland/data/<name>_design.toml exists, that file's
-entries in place of the default's (its design weights, documented there).
+default configuration, its control weights restated for that airframe's control power
+(steepland.design.control_authority: the same acceleration, not the same degrees) and, if
+steepland/data/<name>_design.toml exists, that file's entries in place of the default's
+(its design weights, documented there).
 
 The gains file holds everything the numpy-only runtime needs: the filters' discrete
 models and gain sets, the control law's gains and the continuous matrices its
@@ -34,6 +36,7 @@ from ..analysis.linear_models import G0
 from ..runtime import aircraft_data
 from . import guidance
 from .control import AxisLaw, design_laws
+from .control_authority import scaled_controls
 from .kalman import (
     LAT_GAIN_SETS,
     LON_GAIN_SETS,
@@ -79,14 +82,17 @@ def _merge(base: dict, over: dict) -> dict:
 
 def aircraft_config(aircraft, config: str | Path | None = None) -> tuple[dict, str]:
     """The design configuration of an aircraft data set (a name or a data file): the default
-    one (or `config`) without its repeated B-737 design point, with the entries of
-    <name>_design.toml beside the data file, if there is one, in place of its own. The text
-    (for the gains file's hash) is the configuration's followed by the override's."""
+    one (or `config`) without its repeated B-737 design point, its control weights scaled
+    from the B-737's control power to this airframe's (control_authority), with the entries
+    of <name>_design.toml beside the data file, if there is one, in place of its own. The
+    text (for the gains file's hash) is the configuration's, the scaled entries, then the
+    override's. The default data set gets the configuration unchanged."""
     path = aircraft_data.resolve(aircraft)
     cfg, text = load_config(config)
     if path.resolve() == aircraft_data.DEFAULT_PATH.resolve():
         return cfg, text
     cfg = dict(cfg, design={k: v for k, v in cfg["design"].items() if k not in CONFIG_DESIGN_POINT})
+    cfg, text = _scale_controls(cfg, text, aircraft_data.load(path))
     over = path.with_name(path.name[: -len(aircraft_data.SUFFIX)] + "_design.toml")
     if over.is_file():
         over_text = over.read_text()
@@ -96,6 +102,19 @@ def aircraft_config(aircraft, config: str | Path | None = None) -> tuple[dict, s
             raise ValueError(f"{over}: not valid TOML: {exc}") from None
         text += f"\n# ---- {over.name} ----\n" + over_text
     return cfg, text
+
+
+def _scale_controls(cfg: dict, text: str, data: dict) -> tuple[dict, str]:
+    """The configuration's control weights (tuned on the default data set) restated for the
+    airframe `data` by its control power (steepland.design.control_authority); the scaled
+    entries are appended to the text so that the gains file's hash covers them."""
+    scaled = scaled_controls(cfg, data, aircraft_data.load(aircraft_data.DEFAULT_PATH))
+    over: dict = {}
+    lines = ["", "# ---- control weights scaled to this airframe's control power ----"]
+    for (table, key), v in scaled.items():
+        over.setdefault(table, {}).setdefault("control", {})[key] = v
+        lines.append(f"{table}.control.{key} = {v!r}")
+    return _merge(cfg, over), text + "\n".join(lines) + "\n"
 
 
 def run_design(config: str | Path | dict | None = None, aircraft=None) -> Design:
