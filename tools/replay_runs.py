@@ -10,7 +10,7 @@ in-process closed loop by steepland.campaign.replay.loop_scenario (the one mappi
     python tools/replay_runs.py --runs 41 --set capture_delay=15 --plot /tmp/replay
 
 Prints one row per run: landed, in the touchdown box, sink rate and bank at touchdown, the
-capture times and the largest bank before touchdown. --csv writes the rows.
+capture times and the largest bank before touchdown; pitch at touchdown. --csv writes the rows.
 """
 
 from __future__ import annotations
@@ -63,11 +63,13 @@ def figures(run) -> dict:
         x_thr = td["x"] + THRESHOLD
         sink, bank = float(td["sink_rate"]), float(math.degrees(td["phi"]))
         out.update(x_thr=x_thr, y=float(td["y"]), sink=sink, bank_deg=bank,
+                   pitch_deg=float(math.degrees(td["theta"])),
                    in_box=bool(BOX["short_m"] <= x_thr <= BOX["long_m"] and abs(td["y"]) <= BOX["lateral_m"]
                                and sink <= BOX["sink_rate_max"] and abs(bank) <= BOX["bank_deg"]),
                    lost=bool(sink > BOX["sink_rate_max"] or abs(bank) > LOSS_BANK_DEG))
     else:
-        out.update(x_thr=math.nan, y=math.nan, sink=math.nan, bank_deg=math.nan, in_box=False, lost=True)
+        out.update(x_thr=math.nan, y=math.nan, sink=math.nan, bank_deg=math.nan, pitch_deg=math.nan,
+                   in_box=False, lost=True)
     return out
 
 
@@ -132,7 +134,7 @@ def plot(run, path: Path, title: str) -> None:
 
 
 COLUMNS = ("run", "level", "hw", "cw", "landed", "in_box", "lost", "x_thr", "y", "sink", "bank_deg",
-           "max_bank_deg", "t_max_bank", "capture_time", "gs_capture_time")
+           "pitch_deg", "max_bank_deg", "t_max_bank", "capture_time", "gs_capture_time")
 
 
 def main(argv=None) -> int:
