@@ -59,6 +59,9 @@ one before but for its GUID, the touchdown unchanged to the last digit.
 The autopilot's again when its static q-bar factor was taken from the schedule that holds it
 (DynamicPressureSchedule.k) instead of the same expression computed beside it; the touchdown
 unchanged.
+The autopilot's for issue 11 items 2-3 (branch `s19-prec`): the flare gain set weights the baro
+sink rate at its flare noise and the flare's gust feed-forward is low-passed over 1 s
+(docs/autopilot.md 8.2): 408.16 m -> 391.92 m past the GPIP, sink 0.63 -> 0.61 m/s.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -77,20 +80,20 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "71c963c755cd02267d358410c2b44313fd9aa7a611955b05807a170aa3c5a678",
+    "autopilot": "50cd8700daf32672beb5167d50d949a86ff0fd677466fdda9028e2586db464f7",
     "mls_sensors": "c65c03e325795394a1e0e32f032eb378558bac477390deea6803babd4000d066",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.52863430929236,
-    "x_rwy": 408.16017022155705,
-    "y_rwy": 0.2457922462647658,
-    "sink_rate": 0.6349225596915646,
-    "theta": 0.10239920237910849,
-    "phi": 0.03378413485654316,
-    "psi": 0.007045015330906138,
+    "time": 110.26362078808786,
+    "x_rwy": 391.92332468288674,
+    "y_rwy": 0.23046172542514262,
+    "sink_rate": 0.6088359095002218,
+    "theta": 0.10676422780438176,
+    "phi": 0.034903940415528766,
+    "psi": 0.007627168637955997,
 }
 
 

@@ -157,7 +157,7 @@ def test_filter_gains_are_steady_state_kalman_gains(design):
             P = gs.P[np.ix_(keep, keep)]
             C = fm.C[np.ix_(sel, keep)]
             Phi, Qd = fm.Phi[np.ix_(keep, keep)], gs.Qd[np.ix_(keep, keep)]   # the set's own
-            R = np.diag(fm.sigma[sel] ** 2)
+            R = np.diag(gs.sigma[sel] ** 2)                                   # the set's own
             S = C @ P @ C.T + R
             Pn = Phi @ (P - P @ C.T @ np.linalg.solve(S, C @ P)) @ Phi.T + Qd
             assert np.abs(Pn - P).max() <= 1e-8 * np.abs(P).max(), (axis, name)

@@ -43,7 +43,12 @@ def run():
 
 
 def test_innovation_sd_is_the_designs_c_p_ct_plus_r():
-    """S = (I - C F)^-1 R from the gains file equals C P C' + R of the design."""
+    """S = (I - C F)^-1 R from the gains file (R the configured measurement noise) equals
+    C P C' + R of the design for every gain set designed with that R. The longitudinal flare
+    set is designed with the baro sink rate's noise at the flare's sink rate (0.030 instead of
+    0.305 m/s, steepland/design/kalman.py flare_sigma_factors); the gate computes its S with
+    the configured R, so on that channel it is wider than the set's innovation (sd 1.42 x),
+    never narrower, and equal on every other channel."""
     design = run_design()
     ap = Autopilot()
     for axis, filt in (("lateral", ap.lat), ("longitudinal", ap.lon)):
@@ -51,10 +56,15 @@ def test_innovation_sd_is_the_designs_c_p_ct_plus_r():
         sd = filt.innovation_sd()
         for name, gs in design.gain_sets[axis].items():
             used = np.array([m in gs.meas_used for m in fm.meas])
-            S = fm.C @ gs.P @ fm.C.T + np.diag(fm.sigma ** 2)
-            want = np.sqrt(np.diag(S))[used]
-            assert np.allclose(sd[name][used], want, rtol=1e-7, atol=0.0), (axis, name)
+            S = fm.C @ gs.P @ fm.C.T + np.diag(gs.sigma ** 2)
+            want = np.sqrt(np.diag(S))
+            same = used & (gs.sigma == fm.sigma)
+            assert np.allclose(sd[name][same], want[same], rtol=1e-7, atol=0.0), (axis, name)
+            scaled = used & (gs.sigma != fm.sigma)
+            assert (sd[name][scaled] >= want[scaled]).all(), (axis, name)
             assert np.isnan(sd[name][~used]).all()
+    lon = design.gain_sets["longitudinal"]["flare"]
+    assert (lon.sigma != design.filters["longitudinal"].sigma).sum() == 1      # the baro sink rate only
 
 
 def test_the_outlier_matrix_through_fmi(built_fmu, run):

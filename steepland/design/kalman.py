@@ -110,6 +110,7 @@ class GainSet:
     P: np.ndarray             # a-priori covariance (frozen rows/columns zero)
     eig: np.ndarray           # eigenvalues of Phi (I - F C) on the estimated states
     Qd: np.ndarray | None = None  # the process noise this set was designed with (q_factor applied)
+    sigma: np.ndarray | None = None  # the measurement 1-sigma this set was designed with (sigma_factor applied)
 
 
 def _discretise(fm: FilterModel) -> FilterModel:
@@ -311,7 +312,7 @@ def steady_state_gain(fm: FilterModel, name: str, meas_used, frozen=(), q_factor
     if not float(np.max(np.abs(eig))) < 1.0:
         raise DesignError(f"{fm.name} filter, gain set {name!r}: no stabilizing filter gain: the error dynamics keep "
                           f"an eigenvalue of modulus {float(np.max(np.abs(eig))):.6g} >= 1")
-    return GainSet(name, tuple(meas_used), tuple(frozen), F, Pf, eig, Qfull)
+    return GainSet(name, tuple(meas_used), tuple(frozen), F, Pf, eig, Qfull, sigma)
 
 
 def filter_gains(fm: FilterModel, sets: dict, q_factors: dict | None = None,
@@ -322,16 +323,15 @@ def filter_gains(fm: FilterModel, sets: dict, q_factors: dict | None = None,
 
 
 def flare_sigma_factors(cfg: dict, dp: DesignPoint) -> dict[str, dict[str, float]]:
-    """Measurement-noise factors of the longitudinal flare set, an option the design file
-    leaves off: the baro sink rate's noise is multiplicative (eq 75, (1 + e) x the true
-    sink rate, the sensor FMU's model), its configured sigma holds at the design point's
-    sink rate U0 sin(-gamma0), and with longitudinal.filter.measurement.
-    baro_sink_flare_sink_rate_mps the flare set weights it at that sink rate instead.
-    Measured with 0.64 m/s (docs/autopilot.md sec. 8.2): the flare's sink-estimate bias
-    (+0.056 m/s in calm air, the ground-effect lift the filter's model lacks) falls to
-    +0.004 m/s and the no-turbulence spread of Table 2 from 15.4 to 10.6 m, but the flare
-    law, tuned on the biased filter, then lands short in high turbulence (within-row sd
-    31.9 -> 52 m): not on until that law is re-tuned with it."""
+    """Measurement-noise factors of the longitudinal flare set: the baro sink rate's noise is
+    multiplicative (eq 75, (1 + e) x the true sink rate, the sensor FMU's model), its
+    configured sigma holds at the design point's sink rate U0 sin(-gamma0), and with
+    longitudinal.filter.measurement.baro_sink_flare_sink_rate_mps the flare set weights it
+    at that sink rate instead (the design file: 0.64 m/s). Measured (docs/autopilot.md sec.
+    8.2): the flare's sink-estimate bias (+0.056 m/s in calm air, the ground-effect lift the
+    filter's model lacks) falls to +0.005 m/s; with the flare's gust feed-forward low-passed
+    over 1 s the no-turbulence spread of Table 2 falls from 16.3 to 7.8 m. Without the key
+    the flare set keeps the approach's sigma."""
     m = cfg["longitudinal"]["filter"]["measurement"]
     sink = m.get("baro_sink_flare_sink_rate_mps")
     if sink is None:
