@@ -85,7 +85,8 @@ def test_without_the_option_the_bias_is_in_proportion_to_the_ground_effect(gains
 
 def test_the_design_file_s_flare_set_takes_the_ground_effect_bias_out(gains, gains_without_option):
     on, off = _error(gains, 1.0), _error(gains_without_option, 1.0)
-    # measured: +0.0048 m/s against +0.0566 (height -0.021 m against -0.068 m)
+    # measured: +0.0035 m/s against +0.0521 (height -0.023 m against -0.064 m; GE 0.5: +0.0015
+    # against +0.0273 m/s)
     assert abs(on["sink"]) < 0.015 and abs(on["sink"]) < off["sink"] / 3.0, (on, off)
     assert abs(on["height"]) < 0.5 * abs(off["height"]), (on, off)
 

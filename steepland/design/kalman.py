@@ -329,7 +329,7 @@ def flare_sigma_factors(cfg: dict, dp: DesignPoint) -> dict[str, dict[str, float
     longitudinal.filter.measurement.baro_sink_flare_sink_rate_mps the flare set weights it
     at that sink rate instead (the design file: 0.64 m/s). Measured (docs/autopilot.md sec.
     8.2): the flare's sink-estimate bias (+0.056 m/s in calm air, the ground-effect lift the
-    filter's model lacks) falls to +0.005 m/s; with the flare's gust feed-forward low-passed
+    filter's model lacks) falls to +0.0035 m/s; with the flare's gust feed-forward low-passed
     over 1 s the no-turbulence spread of Table 2 falls from 16.3 to 7.8 m. Without the key
     the flare set keeps the approach's sigma."""
     m = cfg["longitudinal"]["filter"]["measurement"]
