@@ -59,6 +59,12 @@ one before but for its GUID, the touchdown unchanged to the last digit.
 The autopilot's again when its static q-bar factor was taken from the schedule that holds it
 (DynamicPressureSchedule.k) instead of the same expression computed beside it; the touchdown
 unchanged.
+The autopilot's and the sensors' again for issue 15 (session 19), code changed, outputs not:
+the autopilot computes the estimates of a state once per step (a memo in _estimates), passes
+eta to the filters as lists and builds _x3d on floats; the sensors pass the MLS signals they
+have to mls_coverage (steepland/runtime/mls.py, bundled in both) instead of computing them
+twice. benchmarks/autopilot_step.py --baseline 5b03f3a: 0 of 57,772 output values differ;
+the touchdown unchanged to the last digit.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -77,8 +83,8 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "71c963c755cd02267d358410c2b44313fd9aa7a611955b05807a170aa3c5a678",
-    "mls_sensors": "c65c03e325795394a1e0e32f032eb378558bac477390deea6803babd4000d066",
+    "autopilot": "c10e60eed09fd4bb93d4cdb3d49e42500fc4ac6d18b073a180c51e810429f67d",
+    "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }
 

@@ -168,3 +168,22 @@ def test_noisy_inputs_do_not_break_the_preprocessing():
                          El + 0.01 * DEG * rng.standard_normal(), g)
         assert all(math.isfinite(c) for c in p)
         assert abs(p[0] - x0) < 30.0 and abs(p[1] - y0) < 5.0 and abs(p[2] - z0) < 5.0
+
+
+@pytest.mark.parametrize("g", [PAPER, OFFSET], ids=["paper-geometry", "offset-dme-and-heights"])
+def test_coverage_from_the_callers_signals_is_the_same(g):
+    """The sensors pass the signals they computed (signals=): the flags are those computed
+    from the position alone, at points inside and outside every limit. The signals passed
+    are used: a range beyond range_max turns the range flag off."""
+    n = 0
+    for x in np.linspace(-40000.0, g.x_el + 200.0, 31):
+        for y in (-30000.0, -2000.0, 0.0, 500.0):
+            for h in (-1.0, 0.5, 30.0, 900.0, 9000.0):
+                p = runway_to_mls(x, y, -h, g)
+                own = mls_coverage(*p, g, **COVER)
+                assert mls_coverage(*p, g, signals=mls_signals(*p, g), **COVER) == own
+                n += not all(own)
+    assert n > 50                        # limits crossed, not only the covered volume
+    p = runway_to_mls(-1000.0, 0.0, -30.0, g)
+    _, az, el = mls_signals(*p, g)
+    assert not mls_coverage(*p, g, signals=(COVER["range_max"] + 1.0, az, el), **COVER)[0]

@@ -257,6 +257,7 @@ class Autopilot:
         self.h_cmd = math.nan
         self.n_steps = 0
         self.out: dict = {}
+        self._e_memo: list | None = None   # (Xl, Xo, estimates) of the step running (_estimates)
 
     # ---- helpers ------------------------------------------------------------------------
 
@@ -271,9 +272,9 @@ class Autopilot:
         xl, xo = Xl.tolist(), Xo.tolist()           # (_winds, on Python floats)
         return self.kin.eta(xl[:7], xo[:9], xo[self._i_wx], xl[self._i_wy])
 
-    def _x3d(self, Xo) -> np.ndarray:
-        x = Xo[:9]
-        return np.array([x[0], x[1], x[2], x[3], x[5] + self.tan_g0 * x[4], x[6], x[7], x[8]])
+    def _x3d(self, Xo) -> list:
+        x = Xo[:9].tolist()                         # (Python floats: the same sums as numpy's scalars)
+        return [x[0], x[1], x[2], x[3], x[5] + self.tan_g0 * x[4], x[6], x[7], x[8]]
 
     def _read(self, m) -> tuple[dict, dict]:
         """Values and per-input validity (finite and, where flagged, flag true)."""
@@ -448,6 +449,13 @@ class Autopilot:
         """One 0.1 s step with the sensor outputs m. `commands` = (lateral, longitudinal)
         forces the next commands instead of the law's (to run the filters alone along a
         recorded flight)."""
+        self._e_memo = []                    # the estimates memo lives for one step
+        try:
+            return self._step(t, m, commands)
+        finally:
+            self._e_memo = None
+
+    def _step(self, t: float, m, commands) -> dict:
         self.t = float(t)
         self.warnings = []
         self.notes = []
@@ -488,13 +496,13 @@ class Autopilot:
         # when the master passes the outputs on at the end of the autopilot's step, over its
         # second half, the one before over its first half)
         hold = bool(self.params["outputs_at_step_end"])
-        Xl1 = self.lat.predict(self.u_lat, np.asarray(eta_lat), self.u_lat_prev if hold else None)
-        Xo1 = self.lon.predict(self.u_lon, np.asarray(eta_lon), self.u_lon_prev if hold else None)
+        Xl1 = self.lat.predict(self.u_lat, eta_lat, self.u_lat_prev if hold else None)
+        Xo1 = self.lon.predict(self.u_lon, eta_lon, self.u_lon_prev if hold else None)
         self.eta_pred = self._eta(Xl1, Xo1)
         # the state when the new command starts to act: s_k+1, or s_k+1 + T/2
         if hold:
-            XlA = self.lat.advance_half(Xl1, self.u_lat, np.asarray(self.eta_pred[0]))
-            XoA = self.lon.advance_half(Xo1, self.u_lon, np.asarray(self.eta_pred[1]))
+            XlA = self.lat.advance_half(Xl1, self.u_lat, self.eta_pred[0])
+            XoA = self.lon.advance_half(Xo1, self.u_lon, self.eta_pred[1])
             eta_next, self.eta_pred = self.eta_pred, self._eta(XlA, XoA)
             t_app = self.t + 1.5 * T
         else:
@@ -541,6 +549,22 @@ class Autopilot:
         return "approach"
 
     def _estimates(self, Xl, Xo) -> dict:
+        """The estimates of the state (Xl, Xo) in runway-frame units. A step asks for them
+        3 to 4 times (mode logic, both desired paths, outputs) on two states only, X-_k
+        and the state its command is computed at: each is computed once per step (the
+        memo holds the arrays themselves, so the same objects are the same state: no step
+        changes a filter state in place; it lives for one step only: `step`)."""
+        memo = self._e_memo
+        if memo is None:                    # outside a step: a caller may have changed a state
+            return self._estimates_of(Xl, Xo)
+        for xl_, xo_, e in memo:
+            if xl_ is Xl and xo_ is Xo:
+                return e
+        e = self._estimates_of(Xl, Xo)
+        memo.append((Xl, Xo, e))
+        return e
+
+    def _estimates_of(self, Xl, Xo) -> dict:
         U0 = self.U0
         xl, xo = Xl.tolist(), Xo.tolist()           # Python floats: float(X[i]), cheaper
         phi, psi, beta = xl[0], xl[1], xl[2]

@@ -82,15 +82,16 @@ class AxisFilter:
         self.Xbar = self.X + self.gains[gain_set] @ nu
         return self.Xbar
 
-    def predict(self, u: np.ndarray, eta: np.ndarray, u_early: np.ndarray | None = None) -> np.ndarray:
-        """Time update (eqs 88-89) over one sample, eta held; the command u applied over the
-        sample, or u_early over its first half and u over the second."""
+    def predict(self, u: np.ndarray, eta, u_early: np.ndarray | None = None) -> np.ndarray:
+        """Time update (eqs 88-89) over one sample, eta (an array or a list of floats: the
+        product's concatenate takes either) held; the command u applied over the sample, or
+        u_early over its first half and u over the second."""
         if u_early is None:
             self.X = self._step_matrix @ np.concatenate((self.Xbar, u, eta))
         else:
             self.X = self._step_matrix_held @ np.concatenate((self.Xbar, u_early, u, eta))
         return self.X
 
-    def advance_half(self, X: np.ndarray, u: np.ndarray, eta: np.ndarray) -> np.ndarray:
-        """The state half a sample after X with u and eta held."""
+    def advance_half(self, X: np.ndarray, u: np.ndarray, eta) -> np.ndarray:
+        """The state half a sample after X with u and eta (as in predict) held."""
         return self._half_matrix @ np.concatenate((X, u, eta))

@@ -116,8 +116,8 @@ class SensorModel:
          vtas, hcg, hmg, hdot) = u
         g = self.geometry
         x0, y0, z0 = g.x_az - x, y, -z - g.h_az
-        rng, az, el = mls_signals(x0, y0, z0, g)
-        r_ok, az_ok, el_ok = mls_coverage(x0, y0, z0, g, **self._coverage)
+        signals = rng, az, el = mls_signals(x0, y0, z0, g)
+        r_ok, az_ok, el_ok = mls_coverage(x0, y0, z0, g, signals=signals, **self._coverage)
 
         n = self._noise_rng.standard_normal(16).tolist() if self._noise_on else _ZEROS16
         s = self._sigmas

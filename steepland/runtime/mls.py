@@ -220,15 +220,19 @@ def mls_position_runway(rng: float, az: float, el: float, g: MlsGeometry) -> tup
 
 
 def mls_coverage(x0: float, y0: float, z0: float, g: MlsGeometry, *, az_limit: float,
-                 el_min: float, el_max: float, range_max: float) -> tuple[bool, bool, bool]:
+                 el_min: float, el_max: float, range_max: float,
+                 signals: tuple[float, float, float] | None = None) -> tuple[bool, bool, bool]:
     """Validity of (range, azimuth, elevation) at a true MLS-frame position.
 
     range:     DME range <= range_max;
     azimuth:   in front of the azimuth antenna (x0 > 0), |Az| <= az_limit, |p| <= range_max;
     elevation: not yet past the elevation antenna (x0 > x_e, i.e. runway x < x_el),
                el_min <= El <= el_max, distance to the elevation antenna <= range_max.
+
+    `signals`: mls_signals(x0, y0, z0, g) if the caller has them already (the sensors
+    model, every sample), so that they are not computed twice.
     """
-    rng, az, el = mls_signals(x0, y0, z0, g)
+    rng, az, el = signals if signals is not None else mls_signals(x0, y0, z0, g)
     rho = math.sqrt(x0 * x0 + y0 * y0 + z0 * z0)
     hx, hy, u = x0 - g.xe, y0 - g.ye, z0 - g.ze
     del_ = math.sqrt(hx * hx + hy * hy + u * u)
