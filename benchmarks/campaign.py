@@ -33,7 +33,9 @@ distributed's own diagnostics (flying `--before-ssp`, e.g. an older build) with 
 runner's chunks and QUIET_DIAGNOSTICS (flying `--ssp`). Every
 setting has its own cluster, all up at once, and the settings take turns `--repeat`
 times, so that they meet the same machine load; printed: the min and median of
-landings/min and CPU s per landing of each.
+landings/min and CPU s per landing of each, the share of the workers' wall time spent inside
+runs (the records' wall_s summed per worker) and how many seconds apart the workers' totals
+are: the idle tail of a campaign whose last chunk one worker flies alone.
 This is a measurement, not a test: nothing is asserted.
 """
 
@@ -53,6 +55,7 @@ from pathlib import Path
 
 from steepland.campaign.runner import CLUSTER_CONFIG, QUIET_DIAGNOSTICS, Campaign, chunk_size
 from steepland.campaign.spec import from_dict, load
+from steepland.campaign.store import read_runs
 
 
 def descent_spec(runs: int, height: float):
@@ -101,6 +104,7 @@ def measure(spec_factory, ssp: Path, workers: int, runs: int, reuse: bool = True
             stats = campaign.run(client=client, progress=False, reuse=reuse, **kw)
             wall = time.perf_counter() - t0
             cpu1, here1 = client.run(time.process_time), time.process_time()
+            busy = flying_time(Path(tmp) / "main")
     finally:
         if cluster is not None:
             client.close()
@@ -112,7 +116,21 @@ def measure(spec_factory, ssp: Path, workers: int, runs: int, reuse: bool = True
             "per_min": 60.0 * stats["landed"] / wall, "constructor": constructor,
             "worker_cpu": worker_cpu, "client_cpu": client_cpu,
             # what `workers` free cores would give if the landings were bound by this CPU time alone
-            "cpu_bound": 60.0 * workers / (worker_cpu + client_cpu)}
+            "cpu_bound": 60.0 * workers / (worker_cpu + client_cpu),
+            # the share of the workers' wall time inside a run, and how far apart the workers'
+            # totals are (the tail: one worker flies while the other has nothing left to fly)
+            "flying": sum(busy.values()) / (workers * stats["wall_s"]),
+            "imbalance": (max(busy.values()) - min(busy.values())) if len(busy) == workers else math.nan}
+
+
+def flying_time(out: Path) -> dict[str, float]:
+    """Seconds each worker spent inside its runs: the records' wall_s, summed per worker."""
+    t = read_runs(out, ["run", "worker", "wall_s"])
+    busy: dict[str, float] = {}
+    for w, s in zip(t.column("worker").to_pylist(), t.column("wall_s").to_pylist()):
+        if w is not None and s == s:
+            busy[w] = busy.get(w, 0.0) + s
+    return busy
 
 
 def chunk_comparison(factory, ssp: Path, args) -> None:
@@ -134,10 +152,12 @@ def chunk_comparison(factory, ssp: Path, args) -> None:
                     cluster.close()
                 rows.append(dict(r, setting=label, rep=rep))
                 print(f"  {n} worker(s), {label}, repeat {rep + 1}: {r['per_min']:.1f} landings/min, "
-                      f"CPU {r['worker_cpu']:.3f} + {r['client_cpu']:.3f} s/landing, load "
-                      f"{os.getloadavg()[0]:.1f}", flush=True)
+                      f"CPU {r['worker_cpu']:.3f} + {r['client_cpu']:.3f} s/landing, workers in a run "
+                      f"{100 * r['flying']:.0f} % of the wall time, their totals {r['imbalance']:.2f} s "
+                      f"apart, load {os.getloadavg()[0]:.1f}", flush=True)
     print(f"{'workers':>8} {'runs/task':>14} {'landings/min min':>17} {'median':>7} "
-          f"{'CPU s/landing min':>18} {'median':>7} {'(workers + client, medians)':>28} {'CPU-bound/min median':>21}")
+          f"{'CPU s/landing min':>18} {'median':>7} {'(workers + client, medians)':>28} {'CPU-bound/min median':>21}"
+          f" {'in a run':>9} {'apart s':>8}")
     for n in args.workers:
         for label, *_ in settings:
             sel = [r for r in rows if r["workers"] == n and r["setting"] == label]
@@ -147,12 +167,16 @@ def chunk_comparison(factory, ssp: Path, args) -> None:
             print(f"{n:>8} {label:>14} {min(rate):>17.1f} {statistics.median(rate):>7.1f} {min(cpu):>18.3f} "
                   f"{statistics.median(cpu):>7.3f} {statistics.median(r['worker_cpu'] for r in sel):>19.3f} + "
                   f"{statistics.median(r['client_cpu'] for r in sel):.3f} "
-                  f"{statistics.median(r['cpu_bound'] for r in sel):>21.1f}")
+                  f"{statistics.median(r['cpu_bound'] for r in sel):>21.1f}"
+                  f" {100 * statistics.median(r['flying'] for r in sel):>8.0f}% "
+                  f"{statistics.median(r['imbalance'] for r in sel):>8.2f}")
     print("runs/task: runs per Dask task (auto: the runner's chunk_size for these runs and workers), "
           "stock: distributed's own diagnostics (tick 20 ms, system monitor 0.5 s, profiler on), quiet: "
           "the runner's QUIET_DIAGNOSTICS; "
           "CPU s/landing: the workers' + the client's (with the scheduler) CPU time per landing; "
-          "CPU-bound/min: 60 x workers / that, the rate if every process had a free core")
+          "CPU-bound/min: 60 x workers / that, the rate if every process had a free core; in a run: the "
+          "share of the workers' wall time spent inside runs (the records' wall_s, summed), medians; "
+          "apart s: how far apart the workers' totals are (the tail of the last chunks), median")
 
 
 def _burn(n: int) -> float:

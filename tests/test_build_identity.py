@@ -64,7 +64,10 @@ the autopilot computes the estimates of a state once per step (a memo in _estima
 eta to the filters as lists and builds _x3d on floats; the sensors pass the MLS signals they
 have to mls_coverage (steepland/runtime/mls.py, bundled in both) instead of computing them
 twice. benchmarks/autopilot_step.py --baseline 5b03f3a: 0 of 57,772 output values differ;
-the touchdown unchanged to the last digit.
+the touchdown unchanged to the last digit. The autopilot's once more when its FMU layer
+(fmus/autopilot/fmu.py) began to publish the outputs with one dict update per kind and to pass
+the core its own attribute dict instead of a copy of the inputs: the same values published,
+the touchdown unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -83,7 +86,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "c10e60eed09fd4bb93d4cdb3d49e42500fc4ac6d18b073a180c51e810429f67d",
+    "autopilot": "4964ea6c4e9dbda951a247be572596d689ccb99dfa13cb46facb68f2106227bc",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }

@@ -168,3 +168,29 @@ def test_fatal_stays_fatal_and_the_instance_can_still_be_freed(wind, monkeypatch
     assert h.status("fmi2GetReal", [0], 1, [0.0]) == 4
     assert "refused" in h.last() and "interpreter state lost" in h.last()
     assert h.status("fmi2DoStep", 0.05, 0.05, 1) == 4
+
+
+def test_the_autopilot_publishes_each_output_of_its_step_and_zero_for_a_non_finite_one():
+    """The autopilot FMU's outputs after a step are its core's outputs of that step, each
+    cast to its kind; an output that is not finite (an estimate from a diverged filter) is
+    published as 0, the others as they are."""
+    import math
+
+    from steepland_autopilot.fmu import AutopilotFMU
+    from steepland_autopilot.interface import BOOLEAN_OUTPUTS, COMMAND_OUTPUTS, ESTIMATE_OUTPUTS, INTEGER_OUTPUTS
+
+    s = AutopilotFMU(instance_name="x", resources=None)
+    s.enter_initialization_mode()
+    s.exit_initialization_mode()
+    assert s.do_step(0.0, 0.1) and s.do_step(0.1, 0.1)
+    out = s.core.out
+    assert out["filter_initialized"]
+    for name, _, _ in COMMAND_OUTPUTS + ESTIMATE_OUTPUTS:
+        assert getattr(s, name) == out[name] and type(getattr(s, name)) is float, name
+    for name, _ in INTEGER_OUTPUTS:
+        assert getattr(s, name) == out[name] and type(getattr(s, name)) is int, name
+    for name, _ in BOOLEAN_OUTPUTS:
+        assert getattr(s, name) is bool(out[name]), name
+    bad = dict(out, x_est=math.nan, airspeed_est=math.inf)
+    s._publish_outputs(bad)
+    assert s.x_est == 0.0 and s.airspeed_est == 0.0 and s.y_est == out["y_est"]

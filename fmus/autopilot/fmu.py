@@ -22,6 +22,11 @@ from .interface import (
     PARAMETERS,
 )
 
+#: the outputs by kind, in the order they are published
+_REAL_OUTPUTS = tuple(n for n, _, _ in COMMAND_OUTPUTS + ESTIMATE_OUTPUTS)
+_INTEGER_OUTPUTS = tuple(n for n, _ in INTEGER_OUTPUTS)
+_BOOLEAN_OUTPUTS = tuple(n for n, _ in BOOLEAN_OUTPUTS)
+
 
 class AutopilotFMU(Fmi2Slave):
     model_identifier = "steepland_autopilot"
@@ -59,7 +64,6 @@ class AutopilotFMU(Fmi2Slave):
         self._inputs[:] = [i for i in self._inputs if i[0] not in self.nan_inputs]
         if hasattr(self, "_input_bounds"):
             self._input_bounds = None
-        self._meas_names = tuple(n for n, _, _ in MEAS_INPUTS) + tuple(n for n, _, _ in FLAG_INPUTS)
         self.core: Autopilot | None = None
         self._publish_outputs(None)
 
@@ -80,9 +84,9 @@ class AutopilotFMU(Fmi2Slave):
         self._publish_outputs(self.core.outputs())
 
     def step(self, t: float, dt: float) -> None:
-        d = self.__dict__
-        m = {n: d[n] for n in self._meas_names}
-        out = self.core.step(t, m)
+        # the inputs are plain attributes: the core reads its names from the instance's
+        # own dict (a mapping of them), not from a copy made every step
+        out = self.core.step(t, self.__dict__)
         for w in self.core.warnings:
             self.log(f"{self.model_identifier} ({self.instance_name}): {w}", "warning")
         for n in self.core.notes:
@@ -92,17 +96,15 @@ class AutopilotFMU(Fmi2Slave):
     def _publish_outputs(self, out: dict | None) -> None:
         d = self.__dict__
         if out is None:
-            for name, _, _ in COMMAND_OUTPUTS + ESTIMATE_OUTPUTS:
-                d[name] = 0.0
-            for name, _ in INTEGER_OUTPUTS:
-                d[name] = 0
-            for name, _ in BOOLEAN_OUTPUTS:
-                d[name] = False
+            d.update(dict.fromkeys(_REAL_OUTPUTS, 0.0))
+            d.update(dict.fromkeys(_INTEGER_OUTPUTS, 0))
+            d.update(dict.fromkeys(_BOOLEAN_OUTPUTS, False))
             return
-        for name, _, _ in COMMAND_OUTPUTS + ESTIMATE_OUTPUTS:
-            v = out[name]
-            d[name] = v if math.isfinite(v) else 0.0
-        for name, _ in INTEGER_OUTPUTS:
-            d[name] = int(out[name])
-        for name, _ in BOOLEAN_OUTPUTS:
-            d[name] = bool(out[name])
+        # one dict update per kind, every step (52 outputs); a value that is not finite is
+        # published as 0
+        real = [out[n] for n in _REAL_OUTPUTS]
+        if not all(map(math.isfinite, real)):
+            real = [v if math.isfinite(v) else 0.0 for v in real]
+        d.update(zip(_REAL_OUTPUTS, real))
+        d.update(zip(_INTEGER_OUTPUTS, [int(out[n]) for n in _INTEGER_OUTPUTS]))
+        d.update(zip(_BOOLEAN_OUTPUTS, [bool(out[n]) for n in _BOOLEAN_OUTPUTS]))
