@@ -67,10 +67,11 @@ CLUSTER_CONFIG = {"distributed.scheduler.allowed-failures": 1,
 #: the most runs one Dask task flies (a full paper approach is about 0.6 s of CPU: a chunk
 #: of 8 is a progress update every few seconds per worker)
 MAX_CHUNK = 8
-#: at least this many chunks per worker, so that the last chunks do not leave a worker idle.
-#: With 4, campaigns of 24-32 full approaches on 2 workers (chunks of 3-4) lost 24-39 % of
-#: their wall-clock rate in 6 of 6 paired samples (docs/campaigns.md, "Throughput"), for no
-#: measurable CPU gain from the chunks; with 16 they fly one run per task
+#: at least this many chunks per worker, so that the last chunk leaves the other worker idle
+#: for at most a sixteenth of its runs (24-32 runs on 2 workers: one run per task). The
+#: workers are inside a run 97-100 % of the wall time with 1, 4 or 8 runs a task; the 24-39 %
+#: once seen lost with chunks of 3-4 was the shared machine's load (docs/campaigns.md,
+#: "Throughput")
 CHUNKS_PER_WORKER = 16
 #: test hook: comma-separated run indices whose worker process exits abruptly
 CRASH_ENV = "STEEPLAND_CAMPAIGN_CRASH_RUNS"
