@@ -68,6 +68,12 @@ the touchdown unchanged to the last digit. The autopilot's once more when its FM
 (fmus/autopilot/fmu.py) began to publish the outputs with one dict update per kind and to pass
 the core its own attribute dict instead of a copy of the inputs: the same values published,
 the touchdown unchanged.
+The autopilot's and the touchdown re-recorded for a deliberate change of rounding only (issue
+15, session 19): eq 109's four gain products and the equilibrium's are one fused product each
+(Autopilot._feedback, _equilibrium). The old pin was x_rwy 408.16017022155705, y_rwy
+0.2457922462647658, sink_rate 0.6349225596915646, theta 0.10239920237910849, psi
+0.007045015330906138, time and phi the same: every value within 2e-14 (tests/test_filter_fusion.py
+bounds the difference over a whole landing).
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -86,7 +92,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "4964ea6c4e9dbda951a247be572596d689ccb99dfa13cb46facb68f2106227bc",
+    "autopilot": "6ece5ad5b498ca66434847e4d28227cb17f3588cf4f8e43c171e7bc7adf04cb7",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }
@@ -94,12 +100,12 @@ SOURCE_DIGESTS = {
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
     "time": 110.52863430929236,
-    "x_rwy": 408.16017022155705,
-    "y_rwy": 0.2457922462647658,
-    "sink_rate": 0.6349225596915646,
-    "theta": 0.10239920237910849,
+    "x_rwy": 408.1601702215571,
+    "y_rwy": 0.2457922462647796,
+    "sink_rate": 0.6349225596915611,
+    "theta": 0.10239920237910868,
     "phi": 0.03378413485654316,
-    "psi": 0.007045015330906138,
+    "psi": 0.007045015330906132,
 }
 
 

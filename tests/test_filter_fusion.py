@@ -1,8 +1,10 @@
 """The filters' fused products (fmus/autopilot/filters.py: [Phi | Gamma | Psi] [X; u; eta] as one
-matrix product, [C | D_u] [X; u] for the predicted measurement) against eqs 87-89 written as
-the paper's separate products. One product rounds its sum differently from four products
-and three additions, so the two differ in the last bits; these tests bound that difference,
-per call and over a whole closed-loop landing."""
+matrix product, [C | D_u] [X; u] for the predicted measurement) and the law's
+(fmus/autopilot/autopilot.py: Autopilot._feedback, -[He | Hw | Hz | Hzeta] [x - z; W; z;
+zeta - eta] for eq 109, and Autopilot._equilibrium's one product) against the same equations
+written as the paper's separate products. One product rounds its sum differently from four
+products and three additions, so the two differ in the last bits; these tests bound that
+difference, per call and over a whole closed-loop landing."""
 
 from __future__ import annotations
 
@@ -38,6 +40,17 @@ def _separate_update(f, y, valid, u_prev, gain_set):
     return f.Xbar
 
 
+def _separate_feedback(ap, axis, x, z, W, zeta, eta):
+    L = ap.law_l if axis == "lat" else ap.law_g
+    return -L["He"] @ (np.asarray(x) - z) - L["Hw"] @ W - L["Hz"] @ z - L["Hzeta"] @ (zeta - np.asarray(eta))
+
+
+def _separate_equilibrium(ap, u_d, hdot6, W, eta3):
+    rhs = np.array([0.0, 0.0, 0.0, hdot6]) - ap.eq_a_u * u_d - ap.eq_DCw @ W \
+        - np.array([eta3[i] for i in ap.eq_rows])
+    return ap.eq_M_inv @ rhs
+
+
 @pytest.mark.parametrize("axis", ["lat", "lon"])
 def test_fused_products_equal_the_separate_ones_to_rounding(axis):
     f = getattr(Autopilot(), axis)
@@ -55,18 +68,45 @@ def test_fused_products_equal_the_separate_ones_to_rounding(axis):
     assert 0.0 < worst < 1e-13, worst
 
 
+@pytest.mark.parametrize("axis", ["lat", "lon"])
+def test_fused_law_products_equal_the_separate_ones_to_rounding(axis):
+    """eq 109's products and the equilibrium's, at random unit-sized states (the x, z and
+    zeta of a list or an array, as the law passes them): the fused and the separate
+    products differ, by ulps of the gains' size."""
+    ap = Autopilot()
+    rng = np.random.default_rng(109)
+    n = 7 if axis == "lat" else 8
+    worst = worst_eq = 0.0
+    gain = float(np.max(np.abs(ap._law_fused[axis])))
+    for _ in range(200):
+        x, z, zeta, eta = (rng.normal(size=n) for _ in range(4))
+        W = rng.normal(size=6)
+        for xs, etas in ((x, eta), (x.tolist(), eta.tolist())):
+            got = ap._feedback(axis, xs, z, W, zeta, etas)
+            worst = max(worst, float(np.max(np.abs(got - _separate_feedback(ap, axis, xs, z, W, zeta, etas)))))
+        u_d, hdot6, e3 = float(rng.normal()), float(rng.normal()), rng.normal(size=8).tolist()
+        got = ap._equilibrium(u_d, hdot6, W, e3)
+        worst_eq = max(worst_eq, float(np.max(np.abs(got - _separate_equilibrium(ap, u_d, hdot6, W, e3)))))
+    assert 0.0 < worst < 1e-13 * gain, (worst, gain)
+    eq_size = float(np.max(np.abs(ap._eq_fused)))
+    assert 0.0 < worst_eq < 1e-13 * eq_size, (worst_eq, eq_size)
+
+
 def _aircraft_path(run):
     return {k: np.asarray(v, float) for k, v in run.truth.items()}
 
 
 def test_a_landing_with_the_fused_products_is_the_separate_products_landing(monkeypatch):
     """The paper's default approach flown twice in-process (closed loop, turbulence and sensor
-    noise seeded): with the fused products and with the separate ones. Every aircraft signal
-    agrees to 1e-9 of its range over the landing, and the touchdown to far below a mm."""
+    noise seeded): with the fused products and with the separate ones (the filters', eq 109's
+    and the equilibrium's). Every aircraft signal agrees to 1e-9 of its range over the
+    landing, and the touchdown to far below a mm."""
     fused = fly(Scenario())
     monkeypatch.setattr(AxisFilter, "predict", _separate_predict)
     monkeypatch.setattr(AxisFilter, "advance_half", _separate_half)
     monkeypatch.setattr(AxisFilter, "update", _separate_update)
+    monkeypatch.setattr(Autopilot, "_feedback", _separate_feedback)
+    monkeypatch.setattr(Autopilot, "_equilibrium", _separate_equilibrium)
     separate = fly(Scenario())
     a, b = _aircraft_path(fused), _aircraft_path(separate)
     assert len(fused.t) == len(separate.t) > 2000

@@ -167,6 +167,11 @@ class Autopilot:
         ll, lg = g["lateral"]["law"], g["longitudinal"]["law"]
         self.law_l = {k: _a(ll[k]) for k in ("He", "Hw", "Hz", "Hzeta", "A")}
         self.law_g = {k: _a(lg[k]) for k in ("He", "Hw", "Hz", "Hzeta", "A", "Az")}
+        # eq 109's four gain products as one per axis (_feedback): a numpy call costs more
+        # than these 2- and 3-row products (the sum rounds differently from four products
+        # and three additions, by ulps: tests/test_filter_fusion.py bounds it)
+        self._law_fused = {axis: -np.hstack([law[k] for k in ("He", "Hw", "Hz", "Hzeta")])
+                           for axis, law in (("lat", self.law_l), ("lon", self.law_g))}
         self.Aw_lon = _a(lg["Aw"])
         self.Cw9 = _a(g["longitudinal"]["Cw9"])
         gu = g["guidance"]
@@ -175,6 +180,10 @@ class Autopilot:
         self.eq_M_inv, self.eq_S = _a(gu["eq_M_inv"]), _a(gu["eq_S"])
         self.eq_a_u, self.eq_DCw = _a(gu["eq_a_u"]), _a(gu["eq_DCw"])
         self.eq_rows = list(gu["eq_rows"])
+        # _equilibrium as one product: M_inv ([0, 0, 0, hdot6] - a_u u_d - DCw W - eta3[rows])
+        # = [M_inv e4 | -M_inv a_u | -M_inv DCw | -M_inv] [hdot6; u_d; W; eta3[rows]]
+        Mi = self.eq_M_inv
+        self._eq_fused = np.hstack([Mi[:, 3:4], -(Mi @ self.eq_a_u)[:, None], -(Mi @ self.eq_DCw), -Mi])
         self.ratio_loc = gu["eq111_ratio"]
         self.ratio_gs = gu["gs_capture_ratio"]
         self.decrab_tau, self.decrab_easy = gu["decrab_tau"], gu["decrab_easy_on"]
@@ -344,10 +353,7 @@ class Autopilot:
     def _equilibrium(self, u_d: float, hdot6: float, W, eta3) -> np.ndarray:
         """(theta_p, alpha, delta_T, delta_s) of the steady flight with u' = u_d and the
         glideslope-error rate hdot6 (guidance.longitudinal_equilibrium)."""
-        rows = self.eq_rows
-        rhs = np.array([0.0, 0.0, 0.0, hdot6]) - self.eq_a_u * u_d - self.eq_DCw @ W \
-            - np.array([eta3[i] for i in rows])
-        return self.eq_M_inv @ rhs
+        return self._eq_fused @ np.concatenate(((hdot6, u_d), W, [eta3[i] for i in self.eq_rows]))
 
     # ---- preprocessing ------------------------------------------------------------------
 
@@ -805,7 +811,6 @@ class Autopilot:
 
     def _lateral_law(self, t, Xl, Xo) -> np.ndarray:
         z, zeta = self._lateral_path(t, Xl, Xo)
-        L = self.law_l
         # the law's eta (eq 109's zeta - eta): the paper's terms only, the position row's
         # kinematics and the steady-wind projection D xi. The exact Euler-rate, gravity and
         # second-order force terms of the phi, psi and beta rows (eq 93's extension, kept in
@@ -825,11 +830,16 @@ class Autopilot:
             # 53 kt at 15 s) are not fed forward either; fed forward, they put the aileron
             # at its stop and rolled the aircraft 23 deg off the held heading
             zeta[2], zeta[5] = eta[2], eta[5]
-        return -L["He"] @ (Xl[:7] - z) - L["Hw"] @ Xl[7:13] - L["Hz"] @ z - L["Hzeta"] @ (zeta - eta)
+        return self._feedback("lat", Xl[:7], z, Xl[7:13], zeta, eta)
+
+    def _feedback(self, axis: str, x, z, W, zeta, eta) -> np.ndarray:
+        """Eq 109's gain products, -He (x - z) - Hw W - Hz z - Hzeta (zeta - eta), as one:
+        -[He | Hw | Hz | Hzeta] [x - z; W; z; zeta - eta]. What z, zeta and eta hold, in
+        which mode, is the law's (above); only the products are fused here."""
+        return self._law_fused[axis] @ np.concatenate((x - z, W, z, zeta - eta))
 
     def _longitudinal_law(self, t, Xl, Xo) -> np.ndarray:
         z, zeta = self._vertical_path(t, Xl, Xo)
-        L = self.law_g
         # the law's eta: the paper's terms only, as in the lateral law (eq 109 with eqs 30-33,
         # 56): the position rows' kinematics and the steady-wind projection D xi. The exact
         # Euler-rate, gravity and second-order force terms of the theta, u, alpha and q rows
@@ -844,7 +854,7 @@ class Autopilot:
             eta[i] = E0[i] * xi_u + E1[i] * xi_a
         eta = np.asarray(self.kin.eta3d(eta))
         x3 = self._x3d(Xo)
-        u = -L["He"] @ (x3 - z) - L["Hw"] @ Xo[9:15] - L["Hz"] @ z - L["Hzeta"] @ (zeta - eta)
+        u = self._feedback("lon", x3, z, Xo[9:15], zeta, eta)
         if self.vert_mode >= gd.VERT_FLARE:
             u = u + self.flare_ctl.gust_command(self.dHw_lon, Xo[9:15])
             u[2] = self.flare_ctl.throttle_rate(float(u[2]))
