@@ -62,6 +62,21 @@ unchanged.
 The autopilot's for issue 11 items 2-3 (branch `s19-prec`): the flare gain set weights the baro
 sink rate at its flare noise and the flare's gust feed-forward is low-passed over 1 s
 (docs/autopilot.md 8.2): 408.16 m -> 391.92 m past the GPIP, sink 0.63 -> 0.61 m/s.
+The autopilot's and the sensors' again for issue 15 (session 19), code changed, outputs not:
+the autopilot computes the estimates of a state once per step (a memo in _estimates), passes
+eta to the filters as lists and builds _x3d on floats; the sensors pass the MLS signals they
+have to mls_coverage (steepland/runtime/mls.py, bundled in both) instead of computing them
+twice. benchmarks/autopilot_step.py --baseline 5b03f3a: 0 of 57,772 output values differ;
+the touchdown unchanged to the last digit. The autopilot's once more when its FMU layer
+(fmus/autopilot/fmu.py) began to publish the outputs with one dict update per kind and to pass
+the core its own attribute dict instead of a copy of the inputs: the same values published,
+the touchdown unchanged.
+The autopilot's and the touchdown re-recorded for a deliberate change of rounding only (issue
+15, session 19): eq 109's four gain products and the equilibrium's are one fused product each
+(Autopilot._feedback, _equilibrium). The old pin was x_rwy 408.16017022155705, y_rwy
+0.2457922462647658, sink_rate 0.6349225596915646, theta 0.10239920237910849, psi
+0.007045015330906138, time and phi the same: every value within 2e-14 (tests/test_filter_fusion.py
+bounds the difference over a whole landing).
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """

@@ -167,6 +167,11 @@ class Autopilot:
         ll, lg = g["lateral"]["law"], g["longitudinal"]["law"]
         self.law_l = {k: _a(ll[k]) for k in ("He", "Hw", "Hz", "Hzeta", "A")}
         self.law_g = {k: _a(lg[k]) for k in ("He", "Hw", "Hz", "Hzeta", "A", "Az")}
+        # eq 109's four gain products as one per axis (_feedback): a numpy call costs more
+        # than these 2- and 3-row products (the sum rounds differently from four products
+        # and three additions, by ulps: tests/test_filter_fusion.py bounds it)
+        self._law_fused = {axis: -np.hstack([law[k] for k in ("He", "Hw", "Hz", "Hzeta")])
+                           for axis, law in (("lat", self.law_l), ("lon", self.law_g))}
         self.Aw_lon = _a(lg["Aw"])
         self.Cw9 = _a(g["longitudinal"]["Cw9"])
         gu = g["guidance"]
@@ -175,6 +180,10 @@ class Autopilot:
         self.eq_M_inv, self.eq_S = _a(gu["eq_M_inv"]), _a(gu["eq_S"])
         self.eq_a_u, self.eq_DCw = _a(gu["eq_a_u"]), _a(gu["eq_DCw"])
         self.eq_rows = list(gu["eq_rows"])
+        # _equilibrium as one product: M_inv ([0, 0, 0, hdot6] - a_u u_d - DCw W - eta3[rows])
+        # = [M_inv e4 | -M_inv a_u | -M_inv DCw | -M_inv] [hdot6; u_d; W; eta3[rows]]
+        Mi = self.eq_M_inv
+        self._eq_fused = np.hstack([Mi[:, 3:4], -(Mi @ self.eq_a_u)[:, None], -(Mi @ self.eq_DCw), -Mi])
         self.ratio_loc = gu["eq111_ratio"]
         self.ratio_gs = gu["gs_capture_ratio"]
         self.decrab_tau, self.decrab_easy = gu["decrab_tau"], gu["decrab_easy_on"]
@@ -257,6 +266,7 @@ class Autopilot:
         self.h_cmd = math.nan
         self.n_steps = 0
         self.out: dict = {}
+        self._e_memo: list | None = None   # (Xl, Xo, estimates) of the step running (_estimates)
 
     # ---- helpers ------------------------------------------------------------------------
 
@@ -271,9 +281,9 @@ class Autopilot:
         xl, xo = Xl.tolist(), Xo.tolist()           # (_winds, on Python floats)
         return self.kin.eta(xl[:7], xo[:9], xo[self._i_wx], xl[self._i_wy])
 
-    def _x3d(self, Xo) -> np.ndarray:
-        x = Xo[:9]
-        return np.array([x[0], x[1], x[2], x[3], x[5] + self.tan_g0 * x[4], x[6], x[7], x[8]])
+    def _x3d(self, Xo) -> list:
+        x = Xo[:9].tolist()                         # (Python floats: the same sums as numpy's scalars)
+        return [x[0], x[1], x[2], x[3], x[5] + self.tan_g0 * x[4], x[6], x[7], x[8]]
 
     def _read(self, m) -> tuple[dict, dict]:
         """Values and per-input validity (finite and, where flagged, flag true)."""
@@ -343,10 +353,7 @@ class Autopilot:
     def _equilibrium(self, u_d: float, hdot6: float, W, eta3) -> np.ndarray:
         """(theta_p, alpha, delta_T, delta_s) of the steady flight with u' = u_d and the
         glideslope-error rate hdot6 (guidance.longitudinal_equilibrium)."""
-        rows = self.eq_rows
-        rhs = np.array([0.0, 0.0, 0.0, hdot6]) - self.eq_a_u * u_d - self.eq_DCw @ W \
-            - np.array([eta3[i] for i in rows])
-        return self.eq_M_inv @ rhs
+        return self._eq_fused @ np.concatenate(((hdot6, u_d), W, [eta3[i] for i in self.eq_rows]))
 
     # ---- preprocessing ------------------------------------------------------------------
 
@@ -448,6 +455,13 @@ class Autopilot:
         """One 0.1 s step with the sensor outputs m. `commands` = (lateral, longitudinal)
         forces the next commands instead of the law's (to run the filters alone along a
         recorded flight)."""
+        self._e_memo = []                    # the estimates memo lives for one step
+        try:
+            return self._step(t, m, commands)
+        finally:
+            self._e_memo = None
+
+    def _step(self, t: float, m, commands) -> dict:
         self.t = float(t)
         self.warnings = []
         self.notes = []
@@ -488,13 +502,13 @@ class Autopilot:
         # when the master passes the outputs on at the end of the autopilot's step, over its
         # second half, the one before over its first half)
         hold = bool(self.params["outputs_at_step_end"])
-        Xl1 = self.lat.predict(self.u_lat, np.asarray(eta_lat), self.u_lat_prev if hold else None)
-        Xo1 = self.lon.predict(self.u_lon, np.asarray(eta_lon), self.u_lon_prev if hold else None)
+        Xl1 = self.lat.predict(self.u_lat, eta_lat, self.u_lat_prev if hold else None)
+        Xo1 = self.lon.predict(self.u_lon, eta_lon, self.u_lon_prev if hold else None)
         self.eta_pred = self._eta(Xl1, Xo1)
         # the state when the new command starts to act: s_k+1, or s_k+1 + T/2
         if hold:
-            XlA = self.lat.advance_half(Xl1, self.u_lat, np.asarray(self.eta_pred[0]))
-            XoA = self.lon.advance_half(Xo1, self.u_lon, np.asarray(self.eta_pred[1]))
+            XlA = self.lat.advance_half(Xl1, self.u_lat, self.eta_pred[0])
+            XoA = self.lon.advance_half(Xo1, self.u_lon, self.eta_pred[1])
             eta_next, self.eta_pred = self.eta_pred, self._eta(XlA, XoA)
             t_app = self.t + 1.5 * T
         else:
@@ -541,6 +555,22 @@ class Autopilot:
         return "approach"
 
     def _estimates(self, Xl, Xo) -> dict:
+        """The estimates of the state (Xl, Xo) in runway-frame units. A step asks for them
+        3 to 4 times (mode logic, both desired paths, outputs) on two states only, X-_k
+        and the state its command is computed at: each is computed once per step (the
+        memo holds the arrays themselves, so the same objects are the same state: no step
+        changes a filter state in place; it lives for one step only: `step`)."""
+        memo = self._e_memo
+        if memo is None:                    # outside a step: a caller may have changed a state
+            return self._estimates_of(Xl, Xo)
+        for xl_, xo_, e in memo:
+            if xl_ is Xl and xo_ is Xo:
+                return e
+        e = self._estimates_of(Xl, Xo)
+        memo.append((Xl, Xo, e))
+        return e
+
+    def _estimates_of(self, Xl, Xo) -> dict:
         U0 = self.U0
         xl, xo = Xl.tolist(), Xo.tolist()           # Python floats: float(X[i]), cheaper
         phi, psi, beta = xl[0], xl[1], xl[2]
@@ -781,7 +811,6 @@ class Autopilot:
 
     def _lateral_law(self, t, Xl, Xo) -> np.ndarray:
         z, zeta = self._lateral_path(t, Xl, Xo)
-        L = self.law_l
         # the law's eta (eq 109's zeta - eta): the paper's terms only, the position row's
         # kinematics and the steady-wind projection D xi. The exact Euler-rate, gravity and
         # second-order force terms of the phi, psi and beta rows (eq 93's extension, kept in
@@ -801,11 +830,16 @@ class Autopilot:
             # 53 kt at 15 s) are not fed forward either; fed forward, they put the aileron
             # at its stop and rolled the aircraft 23 deg off the held heading
             zeta[2], zeta[5] = eta[2], eta[5]
-        return -L["He"] @ (Xl[:7] - z) - L["Hw"] @ Xl[7:13] - L["Hz"] @ z - L["Hzeta"] @ (zeta - eta)
+        return self._feedback("lat", Xl[:7], z, Xl[7:13], zeta, eta)
+
+    def _feedback(self, axis: str, x, z, W, zeta, eta) -> np.ndarray:
+        """Eq 109's gain products, -He (x - z) - Hw W - Hz z - Hzeta (zeta - eta), as one:
+        -[He | Hw | Hz | Hzeta] [x - z; W; z; zeta - eta]. What z, zeta and eta hold, in
+        which mode, is the law's (above); only the products are fused here."""
+        return self._law_fused[axis] @ np.concatenate((x - z, W, z, zeta - eta))
 
     def _longitudinal_law(self, t, Xl, Xo) -> np.ndarray:
         z, zeta = self._vertical_path(t, Xl, Xo)
-        L = self.law_g
         # the law's eta: the paper's terms only, as in the lateral law (eq 109 with eqs 30-33,
         # 56): the position rows' kinematics and the steady-wind projection D xi. The exact
         # Euler-rate, gravity and second-order force terms of the theta, u, alpha and q rows
@@ -820,7 +854,7 @@ class Autopilot:
             eta[i] = E0[i] * xi_u + E1[i] * xi_a
         eta = np.asarray(self.kin.eta3d(eta))
         x3 = self._x3d(Xo)
-        u = -L["He"] @ (x3 - z) - L["Hw"] @ Xo[9:15] - L["Hz"] @ z - L["Hzeta"] @ (zeta - eta)
+        u = self._feedback("lon", x3, z, Xo[9:15], zeta, eta)
         if self.vert_mode >= gd.VERT_FLARE:
             u = u + self.flare_ctl.gust_command(self.dHw_lon, Xo[9:15])
             u[2] = self.flare_ctl.throttle_rate(float(u[2]))
