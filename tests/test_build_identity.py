@@ -59,6 +59,9 @@ one before but for its GUID, the touchdown unchanged to the last digit.
 The autopilot's again when its static q-bar factor was taken from the schedule that holds it
 (DynamicPressureSchedule.k) instead of the same expression computed beside it; the touchdown
 unchanged.
+The autopilot digest and the landing re-recorded for issue 11 item 5 (branch `s19-capture`): the
+localizer capture path's desired heading includes the bank's share of the cross-track velocity
+(Autopilot._capture_z); seed 1 lands 405.8 m past the GPIP instead of 408.2 m.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -77,20 +80,20 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "71c963c755cd02267d358410c2b44313fd9aa7a611955b05807a170aa3c5a678",
+    "autopilot": "ea8bfe28d2d98b00d669eca23d18086648d6faebeb296e25d9d2fb07aa510413",
     "mls_sensors": "c65c03e325795394a1e0e32f032eb378558bac477390deea6803babd4000d066",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.52863430929236,
-    "x_rwy": 408.16017022155705,
-    "y_rwy": 0.2457922462647658,
-    "sink_rate": 0.6349225596915646,
-    "theta": 0.10239920237910849,
-    "phi": 0.03378413485654316,
-    "psi": 0.007045015330906138,
+    "time": 110.48082251932875,
+    "x_rwy": 405.7904851997833,
+    "y_rwy": 0.24922532499335096,
+    "sink_rate": 0.6379938864018024,
+    "theta": 0.10360774152767663,
+    "phi": 0.03385355371782788,
+    "psi": 0.007184219625987693,
 }
 
 

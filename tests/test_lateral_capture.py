@@ -12,8 +12,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import steepland
+from steepland.analysis.metrics import landing_metrics
 from steepland.cosim.closed_loop import Scenario, fly
+from steepland.ssp.scenarios import TABLE2
 from steepland_autopilot import guidance as gd
+from steepland_autopilot.autopilot import Autopilot
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "tools"))
@@ -101,3 +105,34 @@ def test_parallel_offset_without_the_path_says_why_it_stays_armed():
     assert not np.any(np.asarray(run.ap["lateral_mode"]) > 0)
     warned = [w for w in run.warnings if "parallel offset" in w]
     assert len(warned) == 1 and "stays armed" in warned[0]
+
+
+@pytest.mark.parametrize("wind_y, tc", [(0.0, 4.0), (0.0, 9.0), (-5.14, 6.0), (7.7, 6.0)])
+def test_capture_path_desired_state_flies_the_path_cross_track_velocity(wind_y, tc):
+    """The desired lateral state on the capture path (heading, sideslip, bank) gives, by the
+    filter's own kinematics (Kinematics.velocity), exactly the path's cross-track velocity,
+    also in the turn: the bank turns part of the body-z velocity sideways (the -0.106 phi of
+    the linear model's y row). Without it the desired state flew 13 % faster across the track
+    than the path (docs/autopilot.md 7.6)."""
+    ap = Autopilot()
+    ap.loc_y0, ap.loc_y0dot = -339.0, 30.7
+    ap.loc_tau = gd.localizer_capture_time_constant(ap.loc_y0, ap.loc_y0dot, G * math.tan(gd.LOC_CAPTURE_BANK))
+    e = {"theta": ap.theta0 + 0.01, "u": 0.02, "alpha": 0.005}
+    z = ap._capture_z(tc, e, 0.0, wind_y)
+    _, ydot_d, _ = gd.localizer_capture_path(tc, ap.loc_y0, ap.loc_y0dot, ap.loc_tau)
+    vy = ap.kin.velocity(float(z[0]), e["theta"], float(z[1]), e["u"], float(z[2]), e["alpha"])[1] * ap.U0
+    assert abs(math.degrees(z[0])) > 8.0          # in the turn: the bank term matters
+    assert vy == pytest.approx(ydot_d, rel=1e-6, abs=1e-6)
+
+
+def test_table2_calm_captures_settle_within_40_s():
+    """Table 2 row 1 (calm, no turbulence) through the FMI master, seeds 1-5: the localizer
+    settles within 3 m in 40 s after the capture (docs/results.md, "Capture figures") in
+    seed 2, whose MLS azimuth bias (+0.013 deg) puts the indicated centerline 1.2 m right of
+    the true one at 5.4 km (45.4 s before the path's kinematics were made consistent), and
+    the overshoot stays within 5 m in all five."""
+    figs = {s: landing_metrics(steepland.fly(TABLE2[0].parameters(), seed=s, stop_time=400.0))
+            for s in range(1, 6)}
+    assert figs[2]["localizer_settling"] < 40.0, figs[2]
+    assert all(f["lateral_overshoot"] <= 5.0 for f in figs.values()), figs
+    assert np.median([f["localizer_settling"] for f in figs.values()]) < 30.0, figs

@@ -659,22 +659,30 @@ class Autopilot:
     def _capture_z(self, tc: float, e: dict, wx: float, wy: float) -> np.ndarray:
         """Desired lateral state tc seconds after the localizer capture, on its path: the
         offset y_d(t) of guidance.localizer_capture_path, the heading whose ground track (at the
-        steady-crosswind sideslip, as _crab) has the path's cross-runway velocity, and the
-        bank of the coordinated turn that follows the path's curvature."""
+        steady-crosswind sideslip, as _crab, and at the bank of the turn) has the path's
+        cross-runway velocity, and the bank of the coordinated turn that follows the path's
+        curvature."""
         U0 = self.U0
         y0, y0dot, tau = self.loc_y0, self.loc_y0dot, self.loc_tau
         y_d, ydot_d, yddot_d = gd.localizer_capture_path(tc, y0, y0dot, tau)
         Vh = (1.0 + e["u"]) * math.cos(e["theta"] - self.alpha0) + e["alpha"] * math.sin(e["theta"] - self.alpha0)
         v = ydot_d / U0
-        psi = beta = 0.0
-        R = Vh
+        theta, u, alpha = e["theta"], e["u"], e["alpha"]
+        phi = psi = beta = 0.0
         for _ in range(4):
-            # y' = Vh sin psi + beta cos psi = R sin(psi + delta), delta = atan2(beta, Vh)
+            # the ground velocity at heading 0 (a, b) for this bank and sideslip; the heading
+            # rotates it: y' = a sin psi + b cos psi = R sin(psi + delta), delta = atan2(b, a).
+            # The bank turns part of the velocity along body z (the angle of attack) sideways
+            # (the -0.106 phi of the linear model's y row). Left out, the desired state flew 13 %
+            # faster across the track than the path in the turn; the law got that inconsistency
+            # through Hzeta (-5 to -7 deg of aileron), ran up to 10 m ahead of the path and then
+            # trailed it by 2-4 m during the roll-out (docs/autopilot.md 7.6)
             beta = (math.cos(psi) * wy - math.sin(psi) * wx) / U0
-            R = math.hypot(Vh, beta)
-            psi = math.asin(min(max(v / R, -0.9), 0.9)) - math.atan2(beta, Vh)
-        psi_dot = yddot_d / U0 / (R * math.cos(psi + math.atan2(beta, Vh)))
-        phi = math.atan(U0 * Vh * psi_dot / self.kin.g)
+            a, b, _ = self.kin.velocity(phi, theta, 0.0, u, beta, alpha)
+            R, delta = math.hypot(a, b), math.atan2(b, a)
+            psi = math.asin(min(max(v / R, -0.9), 0.9)) - delta
+            psi_dot = yddot_d / U0 / (R * math.cos(psi + delta))
+            phi = math.atan(U0 * Vh * psi_dot / self.kin.g)
         return np.array([phi, psi, beta, 0.0, 0.0, y_d / U0, 0.0])
 
     def _moving_path(self, z: np.ndarray, z1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
