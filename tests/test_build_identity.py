@@ -61,7 +61,9 @@ The autopilot's again when its static q-bar factor was taken from the schedule t
 unchanged.
 The autopilot digest and the landing re-recorded for issue 11 item 5 (branch `s19-capture`): the
 localizer capture path's desired heading includes the bank's share of the cross-track velocity
-(Autopilot._capture_z); seed 1 lands 405.8 m past the GPIP instead of 408.2 m.
+(Autopilot._capture_z); seed 1 lands 405.8 m past the GPIP instead of 408.2 m. Again for the
+capture path as a quadruple pole (guidance.localizer_capture_path, no roll rate asked for at the
+capture; time-constant floor 3.2 s): 407.1 m.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -80,20 +82,20 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "ea8bfe28d2d98b00d669eca23d18086648d6faebeb296e25d9d2fb07aa510413",
+    "autopilot": "c7a56410167b471f75cb2ee2a23a8c044d6ebca76f67492b6354d12bfd17e511",
     "mls_sensors": "c65c03e325795394a1e0e32f032eb378558bac477390deea6803babd4000d066",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.48082251932875,
-    "x_rwy": 405.7904851997833,
-    "y_rwy": 0.24922532499335096,
-    "sink_rate": 0.6379938864018024,
-    "theta": 0.10360774152767663,
-    "phi": 0.03385355371782788,
-    "psi": 0.007184219625987693,
+    "time": 110.55110577627768,
+    "x_rwy": 407.14069018691106,
+    "y_rwy": 0.2521429846169044,
+    "sink_rate": 0.6362496146901702,
+    "theta": 0.10273598204574033,
+    "phi": 0.033735622431425645,
+    "psi": 0.007019737482283739,
 }
 
 

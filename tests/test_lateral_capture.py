@@ -30,7 +30,8 @@ G = 9.80665
                                        (60.0, 8.0), (250.0, -30.0)])
 def test_localizer_capture_path_starts_where_the_aircraft_is_and_keeps_the_bank(y0, y0dot):
     """The path starts at the aircraft's offset and cross-track velocity with zero
-    cross-track acceleration (no step in the bank asked for), its derivatives are
+    cross-track acceleration and jerk (no step in the bank, nor in the roll rate, asked
+    for), its derivatives are
     consistent, its largest acceleration is within g tan(bank) and it converges."""
     amax = G * math.tan(gd.LOC_CAPTURE_BANK)
     tau = gd.localizer_capture_time_constant(y0, y0dot, amax)
@@ -45,10 +46,14 @@ def test_localizer_capture_path_starts_where_the_aircraft_is_and_keeps_the_bank(
         _, yd, ydd = gd.localizer_capture_path(t, y0, y0dot, tau)
         assert (yp - ym) / (2 * h) == pytest.approx(yd, abs=1e-5)
         assert (ydp - ydm) / (2 * h) == pytest.approx(ydd, abs=1e-5)
-    ts = np.linspace(0.0, 10.0 * tau, 2001)
+    ts = np.linspace(0.0, 15.0 * tau, 3001)
     peak = max(abs(gd.localizer_capture_path(t, y0, y0dot, tau)[2]) for t in ts)
     assert peak <= amax * 1.001 or tau == gd.LOC_TAU_MAX
-    assert abs(gd.localizer_capture_path(10.0 * tau, y0, y0dot, tau)[0]) < 0.01 * abs(y0)
+    # a quadruple pole: the offset decays as t^3 exp(-t/tau)
+    assert abs(gd.localizer_capture_path(15.0 * tau, y0, y0dot, tau)[0]) < 0.01 * abs(y0)
+    # and it starts without a roll rate: zero cross-track jerk
+    ydd_p, ydd_0 = gd.localizer_capture_path(1e-4, y0, y0dot, tau)[2], 0.0
+    assert abs(ydd_p - ydd_0) / 1e-4 == pytest.approx(0.0, abs=1e-3)
 
 
 def test_the_paper_30_deg_capture_path_does_not_overshoot():

@@ -80,23 +80,30 @@ def capture_offset(t: float, e0: float, e0dot: float, tau: float) -> tuple[float
 #: approach speed): airline autopilots fly the localizer capture within 25-30 deg of bank
 #: and the issue counts 30 deg as lost; 15 deg leaves the law room for the turbulence
 LOC_CAPTURE_BANK = math.radians(15.0)
-LOC_TAU_MIN, LOC_TAU_MAX = 4.0, 40.0
+#: the time constant's floor: below it the bank limit sets tau (2.7-3.0 s for the 30 deg
+#: intercepts of Table 2); 3.2 s keeps the default landing's largest bank below 16 deg
+#: (docs/autopilot.md 7.6)
+LOC_TAU_MIN, LOC_TAU_MAX = 3.2, 40.0
 
 
 def localizer_capture_path(t: float, y0: float, y0dot: float, tau: float) -> tuple[float, float, float]:
     """(offset, its rate, its acceleration) t seconds after the localizer capture on its
     path (an addition to the paper, whose law takes the offset and the heading error as it
-    finds them at eq 111): y(t) = (y0 + b1 t + b2 t^2) exp(-t/tau), a triple pole, that
-    starts at the aircraft's offset, cross-track velocity AND zero cross-track
-    acceleration (wings level: no step in the bank asked for) and converges without a
-    second turn."""
+    finds them at eq 111): y(t) = (y0 + b1 t + b2 t^2 + b3 t^3) exp(-t/tau), a quadruple pole,
+    that starts at the aircraft's offset and cross-track velocity with zero cross-track
+    acceleration AND jerk (wings level, and no roll rate asked for at once) and converges
+    without a second turn. The triple pole before it (b3 = 0) asked for its roll rate at the
+    capture; the aircraft lagged it and then overbanked the path by 5-7 deg
+    (docs/autopilot.md 7.6)."""
     t = max(t, 0.0)
     b1 = y0dot + y0 / tau
     b2 = b1 / tau - y0 / (2.0 * tau * tau)
+    b3 = b2 / tau - b1 / (2.0 * tau * tau) + y0 / (6.0 * tau * tau * tau)
     f = math.exp(-t / tau)
-    P = y0 + (b1 + b2 * t) * t
-    dP = b1 + 2.0 * b2 * t
-    return P * f, (dP - P / tau) * f, (2.0 * b2 - 2.0 * dP / tau + P / (tau * tau)) * f
+    P = y0 + (b1 + (b2 + b3 * t) * t) * t
+    dP = b1 + (2.0 * b2 + 3.0 * b3 * t) * t
+    ddP = 2.0 * b2 + 6.0 * b3 * t
+    return P * f, (dP - P / tau) * f, (ddP - 2.0 * dP / tau + P / (tau * tau)) * f
 
 
 def localizer_capture_time_constant(y0: float, y0dot: float, accel_max: float) -> float:
