@@ -77,6 +77,11 @@ The autopilot's and the touchdown re-recorded for a deliberate change of roundin
 0.2457922462647658, sink_rate 0.6349225596915646, theta 0.10239920237910849, psi
 0.007045015330906138, time and phi the same: every value within 2e-14 (tests/test_filter_fusion.py
 bounds the difference over a whole landing).
+The autopilot digest and the landing re-recorded for issue 11 item 5 (branch `s19-capture`): the
+localizer capture path's desired heading includes the bank's share of the cross-track velocity
+(Autopilot._capture_z); seed 1 lands 405.8 m past the GPIP instead of 408.2 m. Again for the
+capture path as a quadruple pole (guidance.localizer_capture_path, no roll rate asked for at the
+capture; time-constant floor 3.2 s): 407.1 m.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
