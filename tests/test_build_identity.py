@@ -100,20 +100,20 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "f2fc940ef3d71f5b0605ad4e61806b71466c7aaddd3d9d56963fd7f0ecaf5298",
+    "autopilot": "0d57bfabc73650320fbb486a73a57ba46ad60e7fb3fb66028541d036f79c77ad",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.26362078808785,
-    "x_rwy": 391.9233246828863,
-    "y_rwy": 0.2304617254251531,
-    "sink_rate": 0.6088359095002183,
-    "theta": 0.10676422780438176,
-    "phi": 0.034903940415528766,
-    "psi": 0.007627168637955992,
+    "time": 110.3217201986611,
+    "x_rwy": 393.7167634922728,
+    "y_rwy": 0.23263878597039192,
+    "sink_rate": 0.618967582445447,
+    "theta": 0.10535371935667319,
+    "phi": 0.03478444968209165,
+    "psi": 0.007471137573020082,
 }
 
 
