@@ -177,7 +177,12 @@ def test_the_autopilot_publishes_each_output_of_its_step_and_zero_for_a_non_fini
     import math
 
     from steepland_autopilot.fmu import AutopilotFMU
-    from steepland_autopilot.interface import BOOLEAN_OUTPUTS, COMMAND_OUTPUTS, ESTIMATE_OUTPUTS, INTEGER_OUTPUTS
+    from steepland_autopilot.interface import (
+        BOOLEAN_OUTPUTS,
+        COMMAND_OUTPUTS,
+        ESTIMATE_OUTPUTS,
+        INTEGER_OUTPUTS,
+    )
 
     s = AutopilotFMU(instance_name="x", resources=None)
     s.enter_initialization_mode()
