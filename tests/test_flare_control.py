@@ -39,12 +39,35 @@ def test_final_segment_starts_where_the_aircraft_is():
     c = _control()
     for _ in range(30):
         c.height_command(2.5, 2.0, 1.0)           # learnt: 0.5 m too high for 3 s
-    c.start_final(100.0, 2.4)
-    cmd0 = c.height_command(2.4, c.final_height(100.0, 0.64), 1.2)
+    c.start_final(100.0, 2.4, 0.64)
+    cmd0 = c.height_command(2.4, c.final_height(100.0), 1.2)
     assert abs(cmd0 - 2.4) < 0.05 * c.k_int      # no step (but this sample's integration)
     # then the ramp descends at the sink rate
-    h1 = c.final_height(101.0, 0.64)
-    assert h1 - c.final_height(100.0, 0.64) == pytest.approx(-0.64)
+    h1 = c.final_height(101.0)
+    assert h1 - c.final_height(100.0) == pytest.approx(-0.64)
+
+
+def test_final_sink_rate_reaches_the_aim_point_without_floating():
+    """The final segment's sink rate: the paper's 0.64 m/s from the nominal hand-over
+    (the gear 0.63 m up, 60 m before the aim, at the approach speed), more from a hand-over
+    that lagged the flare path (2.5 m up: the float of the campaign's tail strikes), never
+    less than 0.64 m/s (a head wind's lower ground speed) and never more than the maximum."""
+    c = _control()
+    v_td, vmax = 0.64, c.final_sink_max
+    assert v_td < vmax
+    x_1 = Autopilot().flare.x_1
+    aim = load_gains()["guidance"]["flare_aim_x"]
+    gear_1 = Autopilot().flare.end_gear_height
+    nominal = c.final_sink_rate(v_td, gear_1, aim - x_1, Autopilot().v_app)
+    assert nominal == pytest.approx(v_td, abs=0.02)
+    assert c.final_sink_rate(v_td, gear_1, aim - x_1, 45.0) == v_td          # head wind: not less
+    high = c.final_sink_rate(v_td, 1.0, aim - x_1, 55.0)
+    assert high == pytest.approx(55.0 / (aim - x_1))
+    assert v_td < high < vmax
+    assert c.final_sink_rate(v_td, 2.5, aim - x_1, 55.0) == vmax
+    assert c.final_sink_rate(v_td, 2.5, -5.0, 55.0) == vmax                  # past the aim
+    c.final_sink_max = 0.0                                                   # off: the paper's law
+    assert c.final_sink_rate(v_td, 2.5, aim - x_1, 55.0) == v_td
 
 
 def test_lands_near_the_aim_point_without_turbulence_over_ground_effect():

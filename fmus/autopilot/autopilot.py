@@ -626,20 +626,27 @@ class Autopilot:
             self.vert_mode = gd.VERT_FINAL
             self.t_final = t
             # a sink-rate command from where the aircraft is
-            self.flare_ctl.start_final(t, e["h"])
+            self._start_final(t, e)
         if self.vert_mode in (gd.VERT_FLARE, gd.VERT_FINAL):
             if e["h"] - self.kin.gear_offset(e["phi"], e["theta"]) <= 0.0:
                 if self.vert_mode == gd.VERT_FLARE:
                     # estimated on the ground before the flare path ended: the sink-rate
                     # command of the final segment starts here (not from a NaN time)
                     self.t_final = t
-                    self.flare_ctl.start_final(t, e["h"])
+                    self._start_final(t, e)
                 self.vert_mode = gd.VERT_TOUCHDOWN
         if self.lat_mode in (gd.LAT_CAPTURE, gd.LAT_TRACK) and e["h"] <= p["decrab_height"] and \
                 self.vert_mode not in (gd.VERT_ARMED, gd.VERT_ALT_HOLD):
             self.lat_mode = gd.LAT_DECRAB
             self.t_decrab = t
             self.psi_crab = float(self.z_lat[1])
+
+    def _start_final(self, t: float, e: dict) -> None:
+        """The final segment's constant sink-rate ramp, from the estimated height (sec. 8.3)."""
+        gear = e["h"] - self.kin.gear_offset(e["phi"], e["theta"])
+        to_aim = self.flare.aim_x - (e["x"] - self.flare_shift)
+        v = self.flare_ctl.final_sink_rate(self.params["touchdown_sink_rate"], gear, to_aim, e["vx"])
+        self.flare_ctl.start_final(t, e["h"], v)
 
     # ---- desired paths and the law --------------------------------------------------------
 
@@ -751,8 +758,8 @@ class Autopilot:
             h_d, hdot_d, gam = self.flare.height(xs), sl * xdot, math.atan(sl)
             q_d = self.flare.curvature(xs) * xdot / (1.0 + sl * sl)
         else:  # final segment and after the (estimated) touchdown: constant sink rate
-            v_td = self.params["touchdown_sink_rate"]
-            h_d = self.flare_ctl.final_height(t, v_td)
+            v_td = self.flare_ctl.v_final
+            h_d = self.flare_ctl.final_height(t)
             hdot_d = -v_td
             vg = max(math.hypot(e["vx"], e["vy"]), 1.0)
             gam = -math.asin(min(v_td / vg, 0.5))

@@ -27,7 +27,12 @@ steepland/data/autopilot_design.toml [guidance]:
   holds;
 * a bumpless final segment: the constant sink-rate ramp starts where the aircraft is
   with the integral's shift added back, so that the height command does not step when
-  the flare path hands over.
+  the flare path hands over;
+* the final segment's sink rate is the one that reaches the runway at the aim point,
+  between the paper's touchdown sink rate and `flare_final_sink_rate_max`: an aircraft
+  that lagged the flare path in a strong head wind handed over 2-5 m high and floated at
+  the paper's 0.64 m/s and idle thrust until the pitch passed the tail-strike attitude
+  (docs/autopilot.md sec. 8.3).
 
 A constant of 0 switches its addition off.
 """
@@ -48,6 +53,7 @@ class FlareControl:
         self.retard_height = float(guidance.get("flare_retard_gear_height", 0.0))
         self.retard_rate = math.radians(float(guidance.get("flare_retard_rate_dps", 0.0)))
         self.retard_drop = float(guidance.get("flare_retard_speed_drop", 1.0e9))
+        self.final_sink_max = float(guidance.get("flare_final_sink_rate_max", 0.0))
         self.reset()
 
     def reset(self) -> None:
@@ -57,16 +63,32 @@ class FlareControl:
         self.speed_floor = False   # retarded down to the lowest airspeed allowed
         self.h_ramp = math.nan     # m: the final segment's height command at t_ramp
         self.t_ramp = math.nan
+        self.v_final = math.nan    # m/s: the final segment's constant sink-rate command
 
-    def start_final(self, t: float, h: float) -> None:
+    def start_final(self, t: float, h: float, v_final: float) -> None:
         """The final segment's ramp starts at the estimated height h: with the integral
         action's shift added back, so that the height command does not step (the
-        integral keeps what it learnt, the command starts where the aircraft is)."""
-        self.h_ramp, self.t_ramp = h + self.k_int * self.integral, t
+        integral keeps what it learnt, the command starts where the aircraft is), and
+        descends at the constant sink rate v_final (final_sink_rate)."""
+        self.h_ramp, self.t_ramp, self.v_final = h + self.k_int * self.integral, t, float(v_final)
 
-    def final_height(self, t: float, v_td: float) -> float:
-        """The final segment's height command at t: the ramp at the sink rate v_td."""
-        return self.h_ramp - v_td * (t - self.t_ramp)
+    def final_sink_rate(self, v_td: float, gear_height: float, to_aim: float, ground_speed: float) -> float:
+        """The final segment's constant sink rate: the one that puts the main gear on the
+        runway at the aim point (gear_height m up, to_aim m before it at ground_speed),
+        never below the paper's v_td (a slower one is the float) nor above
+        `flare_final_sink_rate_max` (0: always v_td, the paper's law). On the nominal
+        path the hand-over is 60 m before the aim with the gear 0.63 m up, so this is
+        v_td at the approach speed; an aircraft that lagged the flare path arrives
+        higher and is brought down to the aim instead of floating at v_td."""
+        if self.final_sink_max <= v_td:
+            return v_td
+        if to_aim <= 0.0 or ground_speed <= 1.0:
+            return self.final_sink_max
+        return min(max(v_td, gear_height * ground_speed / to_aim), self.final_sink_max)
+
+    def final_height(self, t: float) -> float:
+        """The final segment's height command at t: the ramp at the sink rate v_final."""
+        return self.h_ramp - self.v_final * (t - self.t_ramp)
 
     def height_command(self, h: float, h_d: float, gear_height: float) -> float:
         """The path's height h_d corrected by the integral action (h the estimate). It
