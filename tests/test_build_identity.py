@@ -77,20 +77,20 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "f34e008a05b3f7ee08a71481627e5676688e32730ba487a7493754bf706436c2",
+    "autopilot": "02d7e9ea1b33c46c516b24476c73f0d6fa94325e7b589229e103342e1df1e3a2",
     "mls_sensors": "c65c03e325795394a1e0e32f032eb378558bac477390deea6803babd4000d066",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.50200988691991,
-    "x_rwy": 406.6259984302091,
-    "y_rwy": 0.24519817225072524,
-    "sink_rate": 0.7081081093665818,
-    "theta": 0.09534958864207822,
-    "phi": 0.033807422446810884,
-    "psi": 0.0068549913559749105,
+    "time": 110.52863430929236,
+    "x_rwy": 408.16017022155705,
+    "y_rwy": 0.2457922462647658,
+    "sink_rate": 0.6349225596915646,
+    "theta": 0.10239920237910849,
+    "phi": 0.03378413485654316,
+    "psi": 0.007045015330906138,
 }
 
 

@@ -47,27 +47,27 @@ def test_final_segment_starts_where_the_aircraft_is():
     assert h1 - c.final_height(100.0) == pytest.approx(-0.64)
 
 
-def test_final_sink_rate_reaches_the_aim_point_without_floating():
+def test_final_sink_rate_brings_a_lagged_hand_over_down_before_the_target():
     """The final segment's sink rate: the paper's 0.64 m/s from the nominal hand-over
-    (the gear 0.63 m up, 60 m before the aim, at the approach speed), more from a hand-over
-    that lagged the flare path (2.5 m up: the float of the campaign's tail strikes), never
-    less than 0.64 m/s (a head wind's lower ground speed) and never more than the maximum."""
+    (the gear 0.63 m up at x_1, at the approach speed) and from one a little high (a head
+    wind's lag), more from a hand-over metres high (the float of the campaign's tail
+    strikes): the gear then reaches the runway at the target, which lies beyond the aim
+    point and inside the long limit (518 m past the GPIP); never more than the maximum."""
     c = _control()
-    v_td, vmax = 0.64, c.final_sink_max
-    assert v_td < vmax
-    x_1 = Autopilot().flare.x_1
+    ap = Autopilot()
+    v_td, vmax, target = 0.64, c.final_sink_max, c.final_target_x
     aim = load_gains()["guidance"]["flare_aim_x"]
-    gear_1 = Autopilot().flare.end_gear_height
-    nominal = c.final_sink_rate(v_td, gear_1, aim - x_1, Autopilot().v_app)
-    assert nominal == pytest.approx(v_td, abs=0.02)
-    assert c.final_sink_rate(v_td, gear_1, aim - x_1, 45.0) == v_td          # head wind: not less
-    high = c.final_sink_rate(v_td, 1.0, aim - x_1, 55.0)
-    assert high == pytest.approx(55.0 / (aim - x_1))
+    assert v_td < vmax and aim < target < 518.0
+    x_1, gear_1 = ap.flare.x_1, ap.flare.end_gear_height
+    assert c.final_sink_rate(v_td, gear_1, x_1, ap.v_app) == v_td               # nominal
+    assert c.final_sink_rate(v_td, gear_1 + 0.5, x_1, 52.0) == v_td             # head wind, 0.5 m high
+    high = c.final_sink_rate(v_td, 1.8, x_1, 50.0)
+    assert high == pytest.approx(1.8 * 50.0 / (target - x_1))
     assert v_td < high < vmax
-    assert c.final_sink_rate(v_td, 2.5, aim - x_1, 55.0) == vmax
-    assert c.final_sink_rate(v_td, 2.5, -5.0, 55.0) == vmax                  # past the aim
+    assert c.final_sink_rate(v_td, 2.5, x_1, 55.0) == vmax
+    assert c.final_sink_rate(v_td, 2.5, target + 5.0, 55.0) == vmax           # past the target
     c.final_sink_max = 0.0                                                   # off: the paper's law
-    assert c.final_sink_rate(v_td, 2.5, aim - x_1, 55.0) == v_td
+    assert c.final_sink_rate(v_td, 2.5, x_1, 55.0) == v_td
 
 
 def test_lands_near_the_aim_point_without_turbulence_over_ground_effect():

@@ -644,8 +644,7 @@ class Autopilot:
     def _start_final(self, t: float, e: dict) -> None:
         """The final segment's constant sink-rate ramp, from the estimated height (sec. 8.3)."""
         gear = e["h"] - self.kin.gear_offset(e["phi"], e["theta"])
-        to_aim = self.flare.aim_x - (e["x"] - self.flare_shift)
-        v = self.flare_ctl.final_sink_rate(self.params["touchdown_sink_rate"], gear, to_aim, e["vx"])
+        v = self.flare_ctl.final_sink_rate(self.params["touchdown_sink_rate"], gear, e["x"] - self.flare_shift, e["vx"])
         self.flare_ctl.start_final(t, e["h"], v)
 
     # ---- desired paths and the law --------------------------------------------------------

@@ -54,6 +54,7 @@ class FlareControl:
         self.retard_rate = math.radians(float(guidance.get("flare_retard_rate_dps", 0.0)))
         self.retard_drop = float(guidance.get("flare_retard_speed_drop", 1.0e9))
         self.final_sink_max = float(guidance.get("flare_final_sink_rate_max", 0.0))
+        self.final_target_x = float(guidance.get("flare_final_target_x", guidance.get("flare_aim_x", 0.0)))
         self.reset()
 
     def reset(self) -> None:
@@ -72,19 +73,21 @@ class FlareControl:
         descends at the constant sink rate v_final (final_sink_rate)."""
         self.h_ramp, self.t_ramp, self.v_final = h + self.k_int * self.integral, t, float(v_final)
 
-    def final_sink_rate(self, v_td: float, gear_height: float, to_aim: float, ground_speed: float) -> float:
+    def final_sink_rate(self, v_td: float, gear_height: float, x: float, ground_speed: float) -> float:
         """The final segment's constant sink rate: the one that puts the main gear on the
-        runway at the aim point (gear_height m up, to_aim m before it at ground_speed),
-        never below the paper's v_td (a slower one is the float) nor above
-        `flare_final_sink_rate_max` (0: always v_td, the paper's law). On the nominal
-        path the hand-over is 60 m before the aim with the gear 0.63 m up, so this is
-        v_td at the approach speed; an aircraft that lagged the flare path arrives
-        higher and is brought down to the aim instead of floating at v_td."""
+        runway at `flare_final_target_x` (gear_height m up at x, at ground_speed), never
+        below the paper's v_td (a slower one is the float) nor above
+        `flare_final_sink_rate_max` (0: always v_td, the paper's law). The target lies
+        beyond the aim point: from the nominal hand-over (the gear 0.63 m up, 60 m before
+        the aim) and from the small lag of a head wind this is v_td; an aircraft that
+        lagged the flare path by metres is brought down before the target instead of
+        floating along the runway at v_td."""
+        to_target = self.final_target_x - x
         if self.final_sink_max <= v_td:
             return v_td
-        if to_aim <= 0.0 or ground_speed <= 1.0:
+        if to_target <= 0.0 or ground_speed <= 1.0:
             return self.final_sink_max
-        return min(max(v_td, gear_height * ground_speed / to_aim), self.final_sink_max)
+        return min(max(v_td, gear_height * ground_speed / to_target), self.final_sink_max)
 
     def final_height(self, t: float) -> float:
         """The final segment's height command at t: the ramp at the sink rate v_final."""

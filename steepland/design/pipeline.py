@@ -198,7 +198,7 @@ def gains_dict(design: Design) -> dict:
             **{k: float(gd[k]) for k in ("flare_integral_rate", "flare_integral_limit", "flare_gust_feedforward", "flare_gust_time_constant_s",
                                          "flare_retard_gear_height", "flare_retard_rate_dps",
                                          "flare_retard_speed_drop", "flare_integral_gear_height",
-                                         "flare_final_sink_rate_max") if k in gd},
+                                         "flare_final_sink_rate_max", "flare_final_target_x") if k in gd},
             "decrab_tau": float(gd["decrab_tau"]), "decrab_easy_on": float(gd["decrab_easy_on"]),
             "bank_limit": math.radians(float(gd["bank_limit_deg"])),
             "radar_blend_height": float(gd["radar_blend_height"]),
