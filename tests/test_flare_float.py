@@ -20,7 +20,7 @@ PITCH_MAX_DEG = 13.4     # the tail-strike attitude (docs/campaigns.md)
 
 # with the paper's constant 0.64 m/s (main 5b03f3a, in-process): 420 (level 1, head wind
 # 11 m/s): 16.5 deg at 0.41 m/s; 421 (level 4): 18.1 deg at 2.23 m/s; 1688 (level 4):
-# 15.2 deg at 2.90 m/s, each after 10-14 s in the final segment
+# 15.2 deg at 2.90 m/s, each after 9.6-14.0 s in the final segment
 @pytest.mark.parametrize("run", [420, 421, 1688])
 def test_formerly_floating_head_wind_landings_touch_down_below_the_tail_strike_pitch(robustness, run):
     params = robustness.parameters(run)
