@@ -82,6 +82,9 @@ localizer capture path's desired heading includes the bank's share of the cross-
 (Autopilot._capture_z); seed 1 lands 405.8 m past the GPIP instead of 408.2 m. Again for the
 capture path as a quadruple pole (guidance.localizer_capture_path, no roll rate asked for at the
 capture; time-constant floor 3.2 s): 407.1 m.
+The autopilot's and the touchdown after merging session 19's branches: the flare's final
+segment sink rate chosen at the hand-over (`s19-flare`, docs/autopilot.md 8.3), the flare
+sink weighting (`s19-prec`), the capture path (`s19-capture`), fused products (`s19-speed`).
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -102,6 +105,8 @@ SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
     "autopilot": "0d57bfabc73650320fbb486a73a57ba46ad60e7fb3fb66028541d036f79c77ad",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
+    "autopilot": "02d7e9ea1b33c46c516b24476c73f0d6fa94325e7b589229e103342e1df1e3a2",
+    "mls_sensors": "c65c03e325795394a1e0e32f032eb378558bac477390deea6803babd4000d066",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }
 

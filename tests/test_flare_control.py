@@ -39,12 +39,35 @@ def test_final_segment_starts_where_the_aircraft_is():
     c = _control()
     for _ in range(30):
         c.height_command(2.5, 2.0, 1.0)           # learnt: 0.5 m too high for 3 s
-    c.start_final(100.0, 2.4)
-    cmd0 = c.height_command(2.4, c.final_height(100.0, 0.64), 1.2)
+    c.start_final(100.0, 2.4, 0.64)
+    cmd0 = c.height_command(2.4, c.final_height(100.0), 1.2)
     assert abs(cmd0 - 2.4) < 0.05 * c.k_int      # no step (but this sample's integration)
     # then the ramp descends at the sink rate
-    h1 = c.final_height(101.0, 0.64)
-    assert h1 - c.final_height(100.0, 0.64) == pytest.approx(-0.64)
+    h1 = c.final_height(101.0)
+    assert h1 - c.final_height(100.0) == pytest.approx(-0.64)
+
+
+def test_final_sink_rate_brings_a_lagged_hand_over_down_before_the_target():
+    """The final segment's sink rate: the paper's 0.64 m/s from the nominal hand-over
+    (the gear 0.63 m up at x_1, at the approach speed) and from one a little high (a head
+    wind's lag), more from a hand-over metres high (the float of the campaign's tail
+    strikes): the gear then reaches the runway at the target, which lies beyond the aim
+    point and inside the long limit (518 m past the GPIP); never more than the maximum."""
+    c = _control()
+    ap = Autopilot()
+    v_td, vmax, target = 0.64, c.final_sink_max, c.final_target_x
+    aim = load_gains()["guidance"]["flare_aim_x"]
+    assert v_td < vmax and aim < target < 518.0
+    x_1, gear_1 = ap.flare.x_1, ap.flare.end_gear_height
+    assert c.final_sink_rate(v_td, gear_1, x_1, ap.v_app) == v_td               # nominal
+    assert c.final_sink_rate(v_td, gear_1 + 0.5, x_1, 52.0) == v_td             # head wind, 0.5 m high
+    high = c.final_sink_rate(v_td, 1.8, x_1, 50.0)
+    assert high == pytest.approx(1.8 * 50.0 / (target - x_1))
+    assert v_td < high < vmax
+    assert c.final_sink_rate(v_td, 2.5, x_1, 55.0) == vmax
+    assert c.final_sink_rate(v_td, 2.5, target + 5.0, 55.0) == vmax           # past the target
+    c.final_sink_max = 0.0                                                   # off: the paper's law
+    assert c.final_sink_rate(v_td, 2.5, x_1, 55.0) == v_td
 
 
 def test_lands_near_the_aim_point_without_turbulence_over_ground_effect():
