@@ -103,10 +103,10 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "0d57bfabc73650320fbb486a73a57ba46ad60e7fb3fb66028541d036f79c77ad",
+    "autopilot": "fe149a7a4dc7d471fe4d0c9eeb40fe4c6bd81b2990c18b734f4dbc660e97fbf1",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
-    "autopilot": "02d7e9ea1b33c46c516b24476c73f0d6fa94325e7b589229e103342e1df1e3a2",
-    "mls_sensors": "c65c03e325795394a1e0e32f032eb378558bac477390deea6803babd4000d066",
+    "autopilot": "fe149a7a4dc7d471fe4d0c9eeb40fe4c6bd81b2990c18b734f4dbc660e97fbf1",
+    "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }
 
