@@ -103,9 +103,9 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "fe149a7a4dc7d471fe4d0c9eeb40fe4c6bd81b2990c18b734f4dbc660e97fbf1",
+    "autopilot": "cdfb7a505d11155b824eaaecc13d773b0e78a3aefa076b61adc15990c9dfe9e5",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
-    "autopilot": "fe149a7a4dc7d471fe4d0c9eeb40fe4c6bd81b2990c18b734f4dbc660e97fbf1",
+    "autopilot": "cdfb7a505d11155b824eaaecc13d773b0e78a3aefa076b61adc15990c9dfe9e5",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }

@@ -933,6 +933,9 @@ class Autopilot:
         beta_a = c.beta_aero(xl, xi_l[0])
         u_a = e["u"] + float(self.Cw9[0] @ Wo) + xi_o[0]
         a_a = e["alpha"] + float(self.Cw9[1] @ Wo) + xi_o[1]
+        # products, not ** 2: a diverged filter's estimate must overflow to inf (published as 0)
+        # rather than raise OverflowError from the float power
+        u1 = 1.0 + u_a
         p_s, r_s = xl[3], xl[4]
         b_phi, b_theta, b_fx, b_fy, b_fz, b_baro, b_radar = c.biases(xl, xo)
         z_lat = self.z_lat.tolist()
@@ -942,7 +945,7 @@ class Autopilot:
             vx_est=e["vx"], vy_est=e["vy"], vz_est=e["vz"], phi_est=e["phi"], theta_est=e["theta"],
             psi_est=e["psi"], p_est=ca * p_s - sa * r_s, q_est=xo[3], r_est=sa * p_s + ca * r_s,
             beta_est=e["beta"], alpha_est=self.alpha0 + e["alpha"],
-            airspeed_est=U0 * math.sqrt((1.0 + u_a) ** 2 + beta_a ** 2 + a_a ** 2),
+            airspeed_est=U0 * math.sqrt(u1 * u1 + beta_a * beta_a + a_a * a_a),
             sideslip_aero_est=beta_a, wind_x_est=wx, wind_y_est=wy,
             u_gust_est=xo[c.i_u_g], v_gust_est=xl[c.i_v1], w_gust_est=xo[c.i_w1],
             thrust_delta_est=xo[6] * self.thrust_unit,
