@@ -85,6 +85,8 @@ capture; time-constant floor 3.2 s): 407.1 m.
 The autopilot's and the touchdown after merging session 19's branches: the flare's final
 segment sink rate chosen at the hand-over (`s19-flare`, docs/autopilot.md 8.3), the flare
 sink weighting (`s19-prec`), the capture path (`s19-capture`), fused products (`s19-speed`).
+The autopilot's again when the airspeed estimate's squares became products (a diverged
+estimate overflows to inf instead of raising): the touchdown unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -103,8 +105,6 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "cdfb7a505d11155b824eaaecc13d773b0e78a3aefa076b61adc15990c9dfe9e5",
-    "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "autopilot": "cdfb7a505d11155b824eaaecc13d773b0e78a3aefa076b61adc15990c9dfe9e5",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
