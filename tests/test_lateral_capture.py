@@ -130,13 +130,14 @@ def test_capture_path_desired_state_flies_the_path_cross_track_velocity(wind_y, 
     assert vy == pytest.approx(ydot_d, rel=1e-6, abs=1e-6)
 
 
-def test_table2_calm_captures_settle_within_40_s():
+def test_table2_calm_captures_settle_within_40_s(built_system):
     """Table 2 row 1 (calm, no turbulence) through the FMI master, seeds 1-5: the localizer
     settles within 3 m in 40 s after the capture (docs/results.md, "Capture figures") in
     seed 2, whose MLS azimuth bias (+0.013 deg) puts the indicated centerline 1.2 m right of
     the true one at 5.4 km (45.4 s before the path's kinematics were made consistent), and
     the overshoot stays within 5 m in all five."""
-    figs = {s: landing_metrics(steepland.fly(TABLE2[0].parameters(), seed=s, stop_time=400.0))
+    figs = {s: landing_metrics(steepland.fly(TABLE2[0].parameters(), seed=s, stop_time=400.0,
+                                             ssp=built_system))
             for s in range(1, 6)}
     assert figs[2]["localizer_settling"] < 40.0, figs[2]
     assert all(f["lateral_overshoot"] <= 5.0 for f in figs.values()), figs
