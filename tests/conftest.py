@@ -58,14 +58,10 @@ def hosts(built_fmu):
 
 
 @pytest.fixture(scope="session")
-def system_ssp(built_fmu, tmp_path_factory):
-    """A steepland.ssp of the four FMUs built for the session, in a temporary folder."""
-    from pathlib import Path
-
-    from steepland.ssp.system_build import build_system
-    for name in ("aircraft", "wind", "mls_sensors", "autopilot"):
-        built_fmu(name)
-    return build_system(Path(built_fmu("aircraft")).parent, tmp_path_factory.mktemp("ssp"))
+def system_ssp(built_system):
+    """The session's steepland.ssp (built_system), under the name older tests use: one build
+    per session, not two."""
+    return built_system
 
 
 @pytest.fixture(scope="module")
