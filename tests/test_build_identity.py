@@ -87,6 +87,9 @@ segment sink rate chosen at the hand-over (`s19-flare`, docs/autopilot.md 8.3), 
 sink weighting (`s19-prec`), the capture path (`s19-capture`), fused products (`s19-speed`).
 The autopilot's again when the airspeed estimate's squares became products (a diverged
 estimate overflows to inf instead of raising): the touchdown unchanged.
+The autopilot's again for the desired paths on floats (issue 15: `_capture_z` without the
+direction cosines, the difference quotients and the decrab and equilibrium terms element-wise):
+the outputs bit-identical, the touchdown unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -105,7 +108,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "cdfb7a505d11155b824eaaecc13d773b0e78a3aefa076b61adc15990c9dfe9e5",
+    "autopilot": "a31f400a93600c6661324e4d9c42438bee80d15fcf90bfb877dae42c733e3560",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }

@@ -176,10 +176,12 @@ class Autopilot:
         self.Cw9 = _a(g["longitudinal"]["Cw9"])
         gu = g["guidance"]
         self.K_slip = _a(gu["K_slip"])
+        self._k_slip = tuple(self.K_slip.tolist())      # (_decrab_z: element-wise, on floats)
         self.K_rates = _a(gu["K_rates"])
         self.eq_M_inv, self.eq_S = _a(gu["eq_M_inv"]), _a(gu["eq_S"])
         self.eq_a_u, self.eq_DCw = _a(gu["eq_a_u"]), _a(gu["eq_DCw"])
         self.eq_rows = list(gu["eq_rows"])
+        self._eq_S62 = float(self.eq_S[6, 2])     # (_vertical_path: a float, numpy's bits)
         # _equilibrium as one product: M_inv ([0, 0, 0, hdot6] - a_u u_d - DCw W - eta3[rows])
         # = [M_inv e4 | -M_inv a_u | -M_inv DCw | -M_inv] [hdot6; u_d; W; eta3[rows]]
         Mi = self.eq_M_inv
@@ -692,18 +694,36 @@ class Autopilot:
             psi = math.atan2(-beta, Vh)
         return psi, beta
 
-    def _capture_z(self, tc: float, e: dict, wx: float, wy: float) -> np.ndarray:
+    def _capture_terms(self, e: dict) -> tuple:
+        """What _capture_z's iteration takes from the estimates e, once per state: U0 Vh
+        (Vh as in _crab) and Kinematics.velocity's body velocity and pitch terms, so that
+        the iteration evaluates the velocity at heading 0 without the direction cosines:
+        at psi = 0 they are exact in (phi, theta) (cos 0 = 1, sin 0 = 0: the products with
+        them are the same floats), so (a, b) are velocity(phi, theta, 0, ...)'s bits. The
+        0 * vbx term is kept: a diverged (infinite) estimate still gives NaN, as there."""
+        u, alpha = e["u"], e["alpha"]
+        th = e["theta"] - self.alpha0
+        Vh = (1.0 + u) * math.cos(th) + alpha * math.sin(th)
+        ca, sa = self.kin.ca, self.kin.sa
+        vbx = (1.0 + u) * ca - alpha * sa
+        vbz = (1.0 + u) * sa + alpha * ca
+        ct, st = math.cos(e["theta"]), math.sin(e["theta"])
+        return self.U0 * Vh, vbx, vbz, ct, st, ct * 0.0 * vbx
+
+    def _capture_z(self, tc: float, e: dict, wx: float, wy: float, terms: tuple | None = None) -> list:
         """Desired lateral state tc seconds after the localizer capture, on its path: the
         offset y_d(t) of guidance.localizer_capture_path, the heading whose ground track (at the
         steady-crosswind sideslip, as _crab, and at the bank of the turn) has the path's
         cross-runway velocity, and the bank of the coordinated turn that follows the path's
-        curvature."""
+        curvature. `terms`: _capture_terms(e), if the caller has it (both calls of a step)."""
         U0 = self.U0
         y0, y0dot, tau = self.loc_y0, self.loc_y0dot, self.loc_tau
         y_d, ydot_d, yddot_d = gd.localizer_capture_path(tc, y0, y0dot, tau)
-        Vh = (1.0 + e["u"]) * math.cos(e["theta"] - self.alpha0) + e["alpha"] * math.sin(e["theta"] - self.alpha0)
+        U0_Vh, vbx, vbz, ct, st, b0 = terms or self._capture_terms(e)
         v = ydot_d / U0
-        theta, u, alpha = e["theta"], e["u"], e["alpha"]
+        acc = yddot_d / U0
+        g = self.kin.g
+        cos, sin, atan2, hypot = math.cos, math.sin, math.atan2, math.hypot
         phi = psi = beta = 0.0
         for _ in range(4):
             # the ground velocity at heading 0 (a, b) for this bank and sideslip; the heading
@@ -713,33 +733,39 @@ class Autopilot:
             # faster across the track than the path in the turn; the law got that inconsistency
             # through Hzeta (-5 to -7 deg of aileron), ran up to 10 m ahead of the path and then
             # trailed it by 2-4 m during the roll-out (docs/autopilot.md 7.6)
-            beta = (math.cos(psi) * wy - math.sin(psi) * wx) / U0
-            a, b, _ = self.kin.velocity(phi, theta, 0.0, u, beta, alpha)
-            R, delta = math.hypot(a, b), math.atan2(b, a)
+            beta = (cos(psi) * wy - sin(psi) * wx) / U0
+            cf, sf = cos(phi), sin(phi)
+            # Kinematics.velocity(phi, theta, 0, u, beta, alpha)[:2] (see _capture_terms)
+            a = ct * vbx + sf * st * beta + cf * st * vbz
+            b = b0 + cf * beta - sf * vbz
+            R, delta = hypot(a, b), atan2(b, a)
             psi = math.asin(min(max(v / R, -0.9), 0.9)) - delta
-            psi_dot = yddot_d / U0 / (R * math.cos(psi + delta))
-            phi = math.atan(U0 * Vh * psi_dot / self.kin.g)
-        return np.array([phi, psi, beta, 0.0, 0.0, y_d / U0, 0.0])
+            psi_dot = acc / (R * cos(psi + delta))
+            phi = math.atan(U0_Vh * psi_dot / g)
+        return [phi, psi, beta, 0.0, 0.0, y_d / U0, 0.0]
 
-    def _moving_path(self, z: np.ndarray, z1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(z, z') of a desired lateral path known at this sample (z) and the next (z1): the
-        desired roll and yaw rates from (phi', psi') by eqs 4-5 inverted."""
-        zdot = (z1 - z) / self.T
-        pr = self.K_rates @ zdot[:2]
-        z[3], z[4] = pr[0], pr[1]
+    def _moving_path(self, z: list, z1: list) -> tuple[np.ndarray, np.ndarray]:
+        """(z, z') of a desired lateral path known at this sample (z) and the next (z1), as
+        lists of floats: the desired roll and yaw rates from (phi', psi') by eqs 4-5
+        inverted. The difference quotient on floats (numpy's element-wise subtraction and
+        division are the same IEEE operations); the rates stay a numpy product (its bits)."""
+        T = self.T
+        zdot = [(b - a) / T for a, b in zip(z, z1)]
+        p, r = (self.K_rates @ np.array(zdot[:2])).tolist()
         zdot[3] = zdot[4] = 0.0
-        return z, zdot
+        return np.array([z[0], z[1], z[2], p, r, z[5], z[6]]), np.array(zdot)
 
-    def _decrab_z(self, s: float, e: dict, wx: float, wy: float) -> np.ndarray:
+    def _decrab_z(self, s: float, e: dict, wx: float, wy: float) -> list:
         U0 = self.U0
         Vh = (1.0 + e["u"]) * math.cos(e["theta"] - self.alpha0) + e["alpha"] * math.sin(e["theta"] - self.alpha0)
         psi = self.psi_crab * (1.0 - s)
         beta = -math.tan(psi) * Vh
         beta_s = (math.sin(psi) * wx - math.cos(psi) * wy) / U0
-        phi, _, dR = (self.K_slip * (beta + beta_s)).tolist()
+        b = beta + beta_s
+        k_phi, _, k_dR = self._k_slip
         lim = self.bank_limit
-        phi = min(max(phi, -lim), lim)
-        return np.array([phi, psi, beta, 0.0, 0.0, 0.0, dR])
+        phi = min(max(k_phi * b, -lim), lim)
+        return [phi, psi, beta, 0.0, 0.0, 0.0, k_dR * b]
 
     def _lateral_path(self, t: float, Xl, Xo) -> tuple[np.ndarray, np.ndarray]:
         e = self._estimates(Xl, Xo)
@@ -756,7 +782,8 @@ class Autopilot:
             zdot[2], zdot[5] = float(A[2] @ z), float(A[5] @ z)
         elif self.lat_mode != gd.LAT_DECRAB and math.isfinite(self.loc_tau):
             tc = t - self.t_engage_lat
-            z, zdot = self._moving_path(self._capture_z(tc, e, wx, wy), self._capture_z(tc + self.T, e, wx, wy))
+            k = self._capture_terms(e)
+            z, zdot = self._moving_path(self._capture_z(tc, e, wx, wy, k), self._capture_z(tc + self.T, e, wx, wy, k))
         elif self.lat_mode != gd.LAT_DECRAB:
             psi, beta = self._crab(e, wx, wy)
             z = np.array([0.0, psi, beta, 0.0, 0.0, 0.0, 0.0])
@@ -815,10 +842,9 @@ class Autopilot:
             z2 = self.flare_ctl.speed_reference(z2, e["u"], U0)
         z2dot = -float(self.Cw9[0] @ (self.Aw_lon @ Wo))                    # eq 116
         e3 = self.kin.eta3d(self.eta_pred[1])
-        v = self._equilibrium(z2, z5dot, Wo, e3)
-        th_d = float(v[0])
+        th_d, _, d_T, d_s = self._equilibrium(z2, z5dot, Wo, e3).tolist()
         a_d = self.kin.alpha_for_path(e["phi"], self.theta0 + th_d, e["psi"], z2, e["beta"], gam)  # eq 117
-        z = np.array([th_d, z2, a_d, q_d, z5, v[2], v[2] * self.eq_S[6, 2], v[3]])
+        z = np.array([th_d, z2, a_d, q_d, z5, d_T, d_T * self._eq_S62, d_s])
         zdot = np.array([q_d, z2dot, 0.0, 0.0, z5dot, 0.0, 0.0, 0.0])
         self.z_lon = z
         return z, zdot - self.law_g["Az"] @ z                              # zeta (eq 120 for row 5)
