@@ -89,7 +89,9 @@ The autopilot's again when the airspeed estimate's squares became products (a di
 estimate overflows to inf instead of raising): the touchdown unchanged.
 The autopilot's again for the desired paths on floats (issue 15: `_capture_z` without the
 direction cosines, the difference quotients and the decrab and equilibrium terms element-wise):
-the outputs bit-identical, the touchdown unchanged.
+the outputs bit-identical, the touchdown unchanged. Again for the estimates reusing the velocity
+that Kinematics.eta_and_velocity computes on the same state, and the equilibrium's vector built
+from one list: bit-identical, the touchdown unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -108,7 +110,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "a31f400a93600c6661324e4d9c42438bee80d15fcf90bfb877dae42c733e3560",
+    "autopilot": "b253512cf0a399052e3dcd3e2a28465b66845c82a6e08194a22d38283395407e",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }

@@ -269,6 +269,7 @@ class Autopilot:
         self.n_steps = 0
         self.out: dict = {}
         self._e_memo: list | None = None   # (Xl, Xo, estimates) of the step running (_estimates)
+        self._v_memo: list | None = None   # (Xl, Xo, velocity / U0) of the states _eta saw (same step)
 
     # ---- helpers ------------------------------------------------------------------------
 
@@ -281,7 +282,10 @@ class Autopilot:
 
     def _eta(self, Xl, Xo):
         xl, xo = Xl.tolist(), Xo.tolist()           # (_winds, on Python floats)
-        return self.kin.eta(xl[:7], xo[:9], xo[self._i_wx], xl[self._i_wy])
+        e_l, e_o, xi_l, xi_o, vel = self.kin.eta_and_velocity(xl[:7], xo[:9], xo[self._i_wx], xl[self._i_wy])
+        if self._v_memo is not None:                # the state's velocity, for _estimates_of
+            self._v_memo.append((Xl, Xo, vel))
+        return e_l, e_o, xi_l, xi_o
 
     def _x3d(self, Xo) -> list:
         x = Xo[:9].tolist()                         # (Python floats: the same sums as numpy's scalars)
@@ -355,7 +359,8 @@ class Autopilot:
     def _equilibrium(self, u_d: float, hdot6: float, W, eta3) -> np.ndarray:
         """(theta_p, alpha, delta_T, delta_s) of the steady flight with u' = u_d and the
         glideslope-error rate hdot6 (guidance.longitudinal_equilibrium)."""
-        return self._eq_fused @ np.concatenate(((hdot6, u_d), W, [eta3[i] for i in self.eq_rows]))
+        # one array from one list of floats (np.concatenate converts each part: slower)
+        return self._eq_fused @ np.array([hdot6, u_d, *W.tolist(), *[eta3[i] for i in self.eq_rows]])
 
     # ---- preprocessing ------------------------------------------------------------------
 
@@ -458,10 +463,11 @@ class Autopilot:
         forces the next commands instead of the law's (to run the filters alone along a
         recorded flight)."""
         self._e_memo = []                    # the estimates memo lives for one step
+        self._v_memo = []
         try:
             return self._step(t, m, commands)
         finally:
-            self._e_memo = None
+            self._e_memo = self._v_memo = None
 
     def _step(self, t: float, m, commands) -> dict:
         self.t = float(t)
@@ -578,7 +584,12 @@ class Autopilot:
         phi, psi, beta = xl[0], xl[1], xl[2]
         thp, up, al = xo[0], xo[1], xo[2]
         theta = self.theta0 + thp
-        xd, yd, zd = self.kin.velocity(phi, theta, psi, up, beta, al)
+        for xl_, xo_, vel in self._v_memo or ():    # eta_and_velocity's: velocity()'s bits
+            if xl_ is Xl and xo_ is Xo:
+                xd, yd, zd = vel
+                break
+        else:
+            xd, yd, zd = self.kin.velocity(phi, theta, psi, up, beta, al)
         return dict(x=xo[4] * U0, y=xl[5] * U0, h=-xo[5] * U0, vx=xd * U0,
                     vy=yd * U0, vz=zd * U0, phi=phi, theta=theta, psi=psi, beta=beta, alpha=al, u=up,
                     gamma=math.atan2(-zd, math.hypot(xd, yd)))

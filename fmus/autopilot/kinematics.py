@@ -93,10 +93,15 @@ class Kinematics:
     # ---- eta ---------------------------------------------------------------------------
 
     def eta(self, xl, xo, wx: float, wy: float):
-        """(eta_lat[7], eta_lon[9], xi_lat[3], xi_lon[3]) at the lateral state xl =
+        """(eta_lat, eta_lon, xi_lat, xi_lon) of eta_and_velocity."""
+        return self.eta_and_velocity(xl, xo, wx, wy)[:4]
+
+    def eta_and_velocity(self, xl, xo, wx: float, wy: float):
+        """(eta_lat[7], eta_lon[9], xi_lat[3], xi_lon[3], velocity[3]) at the lateral state xl =
         (phi, psi, beta, p, r, y', dR) and the longitudinal xo = (theta_p, u', alpha, q,
         x', z', dT, dth, ds) (model units, numpy arrays or sequences of floats), steady
-        wind (wx, wy) m/s.
+        wind (wx, wy) m/s; velocity is velocity()'s runway-frame velocity / U0 of the state
+        (computed on the way: the autopilot's estimates of the same state reuse it).
 
         Written out term by term on Python floats (the autopilot's hot path: 2 to 3 calls a
         step): L_BE once for the velocity and the wind projection, the linear rows' sums
@@ -165,7 +170,7 @@ class Kinematics:
                    eta_x + E0[4] * xi_u + E1[4] * xi_a, eta_z + E0[5] * xi_u + E1[5] * xi_a,
                    0.0 + E0[6] * xi_u + E1[6] * xi_a, 0.0 + E0[7] * xi_u + E1[7] * xi_a,
                    0.0 + E0[8] * xi_u + E1[8] * xi_a]
-        return eta_lat, eta_lon, (xi_b, 0.0, 0.0), (xi_u, xi_a, 0.0)
+        return eta_lat, eta_lon, (xi_b, 0.0, 0.0), (xi_u, xi_a, 0.0), (xd, yd, zd)
 
     def eta3d(self, eta_lon):
         """eta of the 3D control model (eqs 118-120): x' row dropped, h_gs row = eta_z +
