@@ -135,6 +135,21 @@ def test_fmu_refuses_a_bad_parameter(host):
     assert any("el_antenna_x" in msg for _, msg in h.messages)
 
 
+def test_fmu_refuses_a_gross_weight_outside_the_designs_mass_range(host):
+    """Inside the declared 1-1,000 t (any airframe's) but beyond the B-737 design's 51.7 t:
+    refused at initialization, naming the variable, the value and the design's range."""
+    h = host()
+    start = {v.name: v.start for v in h.md.modelVariables}["gross_weight"]
+    assert float(start) == 40823.31                      # the design mass of the shipped gains
+    h.fmu.setupExperiment(startTime=0.0)
+    h.fmu.enterInitializationMode()
+    h.fmu.setReal([h.vr["gross_weight"]], [60000.0])
+    with pytest.raises(FMICallException):
+        h.fmu.exitInitializationMode()
+    assert any("gross_weight = 60000.0" in msg and "mass range [37648.166710000005, 51709.53018] kg" in msg
+               for _, msg in h.messages), h.messages
+
+
 def test_fmu_state_save_restore(host, run):
     h = host()
     kinds = {x.name: x.type for x in h.md.modelVariables}

@@ -87,6 +87,13 @@ segment sink rate chosen at the hand-over (`s19-flare`, docs/autopilot.md 8.3), 
 sink weighting (`s19-prec`), the capture path (`s19-capture`), fused products (`s19-speed`).
 The autopilot's again when the airspeed estimate's squares became products (a diverged
 estimate overflows to inf instead of raising): the touchdown unchanged.
+The autopilot's for issue 12 item 1 (branch `s19b-mass`): the approach-speed schedule's design
+mass and accepted mass range (and its 1.08 U0 cap, and the flare path's 0.09 rad touchdown
+pitch rise) are read from the gains file, which `steepland design` now writes them into,
+instead of compiled-in B-737 constants; gross_weight is declared 1,000-1,000,000 kg (was
+20,000-100,000) with the design's mass as its start value and a mass outside the design's
+range refused at initialization: gains file, model code and modelDescription changed, the
+values the B-737 flies not, the touchdown unchanged to the last digit.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -105,7 +112,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "cdfb7a505d11155b824eaaecc13d773b0e78a3aefa076b61adc15990c9dfe9e5",
+    "autopilot": "34ac7f41cd5d3ad44ea81ccf91f9201768a694f5b915cc40ff30ec2cdca7d9e1",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }

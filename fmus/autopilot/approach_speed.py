@@ -9,6 +9,13 @@ rule (docs/autopilot.md, "Approach speed"). Flying that speed keeps the lift coe
 hence the angle of attack and the pitch attitude on the glideslope, at the design
 point's for every mass: the law's gains were designed at m0 and U0.
 
+m0 and the masses the schedule accepts are the design's, from the gains file's "design"
+table (steepland design writes the aircraft data set's mass, mass_min and mass_max): a
+gross weight outside [mass_min, mass_max] is refused. The speed is capped at
+approach_speed_ratio_max U0 (a design configuration entry: how far above its design
+speed the law's linearised equilibrium holds, docs/autopilot.md 7.1); below the design
+mass no cap is needed, since sqrt(mass_min / m0) is the slowest ratio a data set gives.
+
 The wind additive of airline practice (half the steady head wind plus the gust, 5-20 kt)
 is not added: the paper flies one airspeed in every wind, and the campaign's winds are
 steady and known to the filter only through its estimate.
@@ -18,17 +25,16 @@ from __future__ import annotations
 
 import math
 
-#: kg: the mass the design point (U0 = 61.73 m/s) belongs to, the aircraft data set's
-#: (steepland/data/b737_landing.toml [mass], from JSBSim's 737: 83,000 lb empty + 7,000 lb fuel)
-DESIGN_MASS = 40823.31
-#: the slowest and fastest scheduled speed relative to the design point's (the schedule
-#: is not extrapolated further than the aircraft data set's mass range supports)
-RATIO_MIN, RATIO_MAX = 0.85, 1.08
+from steepland.runtime.errors import ModelInputError
 
 
-def approach_speed(gross_weight: float, design_speed: float, design_mass: float = DESIGN_MASS) -> float:
-    """m/s: the approach speed for gross_weight (kg), design_speed at design_mass."""
-    if not (math.isfinite(gross_weight) and gross_weight > 0.0):
-        raise ValueError(f"gross_weight = {gross_weight!r} kg: not a positive finite mass")
-    ratio = math.sqrt(gross_weight / design_mass)
-    return design_speed * min(max(ratio, RATIO_MIN), RATIO_MAX)
+def approach_speed(gross_weight: float, design_speed: float, design: dict) -> float:
+    """m/s: the approach speed for gross_weight (kg); design is the gains file's "design"
+    table (mass, mass_min, mass_max, approach_speed_ratio_max). Raises ModelInputError
+    naming gross_weight, its value and the design's mass range when it is outside."""
+    m0, lo, hi = design["mass"], design["mass_min"], design["mass_max"]
+    if not (math.isfinite(gross_weight) and lo <= gross_weight <= hi):
+        raise ModelInputError("gross_weight", gross_weight,
+                              f"kg: outside the design's mass range [{lo!r}, {hi!r}] kg (design mass "
+                              f"{m0!r} kg; the gains file's design.mass_min and design.mass_max)")
+    return design_speed * min(math.sqrt(gross_weight / m0), design["approach_speed_ratio_max"])

@@ -22,7 +22,7 @@ import numpy as np
 from steepland.runtime.mls import MlsGeometry, mls_position
 
 from . import guidance as gd
-from .approach_speed import DESIGN_MASS, approach_speed
+from .approach_speed import approach_speed
 from .filters import AxisFilter
 from .flare_control import FlareControl
 from .innovation_gate import GATE_SIGMA, MEAS_LIMITS, InnovationGate, implausible
@@ -154,7 +154,9 @@ class Autopilot:
         self.alpha0, self.theta0 = d["alpha0"], d["theta0"]
         self.tan_g0 = math.tan(self.gamma0)
         # the approach speed for this gross weight, as u' (the law's speed reference)
-        self.v_app = approach_speed(float(p["gross_weight"]), self.U0, float(d.get("mass", DESIGN_MASS)))
+        if p["gross_weight"] is None:         # the FMU's start value: the design's mass
+            p["gross_weight"] = d["mass"]
+        self.v_app = approach_speed(float(p["gross_weight"]), self.U0, d)
         self.du_app = self.v_app / self.U0 - 1.0
         # the control surfaces' moments go as the dynamic pressure: their commands are
         # scaled by (U0 / V_app)^2 so that the loop gains stay the designed ones (1 at the
@@ -207,7 +209,7 @@ class Autopilot:
         # the path's end slope is the touchdown sink rate at the scheduled approach speed
         # (the ground speed in calm air), not at the design point's
         self.flare = gd.FlarePath(p["flare_height"], self.gs, p["touchdown_sink_rate"], gu["flare_aim_x"],
-                                  self.kin.gear_offset(0.0, self.theta0 + 0.09), self.v_app)
+                                  self.kin.gear_offset(0.0, self.theta0 + gu["flare_touchdown_pitch_rise"]), self.v_app)
         # the filters' index maps
         li, oi = self.lat.index, self.lon.index
         self._i_wy = li["w_y"]

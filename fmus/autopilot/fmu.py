@@ -43,13 +43,16 @@ class AutopilotFMU(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        # the airspeed input starts at the design airspeed of the gains the FMU ships
-        start = dict(INPUT_STARTS, airspeed_meas=self._gains()["design"]["U0"])
+        # the airspeed input starts at the design airspeed of the gains the FMU ships, and
+        # gross_weight at their design mass
+        design = self._gains()["design"]
+        start = dict(INPUT_STARTS, airspeed_meas=design["U0"])
         for name, unit, desc in MEAS_INPUTS:
             self.real(name, "input", unit, desc + " (NaN allowed: the filter coasts)", start[name])
         for name, desc, start in FLAG_INPUTS:
             self.boolean(name, "input", desc, start)
         for name, unit, desc, default, lo, hi in PARAMETERS:
+            default = design["mass"] if name == "gross_weight" else default
             self.real(name, "parameter", unit, desc, default, min=lo, max=hi)
         for name, desc, default in BOOL_PARAMETERS:
             self.boolean(name, "parameter", desc, default)
@@ -76,6 +79,8 @@ class AutopilotFMU(Fmi2Slave):
         params.update({p[0]: bool(getattr(self, p[0])) for p in BOOL_PARAMETERS})
         try:
             self.core = Autopilot(self._gains(), params)
+        except ModelInputError:       # names its variable already (gross_weight)
+            raise
         except ValueError as exc:     # the geometry or the flare path cannot be built
             msg = str(exc)
             name = ("el_antenna_x" if "el_antenna_x" in msg else

@@ -10,7 +10,6 @@ import math
 from steepland.runtime.mls import DEFAULTS as MLS_DEFAULTS
 
 from . import guidance as gd
-from .approach_speed import DESIGN_MASS
 from .innovation_gate import GATE_SIGMA
 
 DEG = math.pi / 180.0
@@ -45,7 +44,13 @@ FLAG_INPUTS = (
 FLAG_NAMES = tuple(n for n, _, _ in FLAG_INPUTS)
 
 _G = MLS_DEFAULTS
-# (name, unit, description, default, min, max): what a partner sets
+#: kg: the gross_weight range declared in modelDescription.xml, the same for every aircraft
+#: (FMI min/max are static): the range any aircraft data file's mass may have
+#: (steepland.runtime.aircraft_data); the start value and the range the autopilot accepts are
+#: the design's (the gains file's design.mass, mass_min, mass_max)
+MASS_RANGE = (1.0e3, 1.0e6)
+# (name, unit, description, default, min, max): what a partner sets (default None: the
+# gains file's value, gross_weight's design mass)
 PARAMETERS = (
     ("glideslope_angle", "rad", "glideslope angle (positive; the path descends at this angle to the GPIP)",
      6.0 * DEG, 1.0 * DEG, 12.0 * DEG),
@@ -67,7 +72,8 @@ PARAMETERS = (
     ("initial_wind_x_est", "m/s", "initial steady-wind estimate along runway x (air velocity, head wind < 0)", 0.0, -60.0, 60.0),
     ("initial_wind_y_est", "m/s", "initial steady-wind estimate along runway y (air velocity)", 0.0, -60.0, 60.0),
     ("gross_weight", "kg", "aircraft gross weight, as a host (FMS) sets it: the approach speed is scheduled "
-     "with it, U0 sqrt(gross_weight / design mass) (approach_speed.py)", DESIGN_MASS, 20000.0, 100000.0),
+     "with it, U0 sqrt(gross_weight / design mass) (approach_speed.py); outside the design's mass range "
+     "(the gains file's) it is refused at initialization", None, *MASS_RANGE),
     ("capture_delay", "s", "the localizer capture is not engaged before this time after the filters start "
      "(their steady-wind estimate converges first; 0: the paper's eq 111 at once)", 0.0, 0.0, 600.0),
     ("qbar_schedule_time", "s", "time constant of the airspeed estimate the surface commands are scaled "

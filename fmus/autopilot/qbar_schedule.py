@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import math
 
-#: the airspeed range the schedule follows, relative to U0: the mass schedule's lowest speed
-#: (approach_speed.RATIO_MIN) up to the fastest airspeed seen in a recovered overspeed of the
+#: the airspeed range the schedule follows, relative to U0: from 0.85 (the floor the mass
+#: schedule had before its range came from the gains file; below the slowest speed either
+#: data set's mass range gives, 0.96 U0) up to the fastest airspeed seen in a recovered overspeed of the
 #: robustness campaign's replays (docs/autopilot.md, 7.3)
 V_MIN_RATIO, V_MAX_RATIO = 0.85, 1.4
 

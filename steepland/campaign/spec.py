@@ -23,7 +23,9 @@ A run's parameters are assembled in this order (later steps win):
    system's autopilot has a ``gross_weight`` parameter the run does not set, the autopilot
    gets the aircraft's mass, and the aircraft's initial airspeed (``aircraft.airspeed0``,
    unless the run sets it) becomes the approach speed the autopilot schedules for it
-   (steepland_autopilot.approach_speed), so that the run starts at its approach speed.
+   (steepland_autopilot.approach_speed, with the design mass and mass range of the gains
+   file that autopilot FMU ships), so that the run starts at its approach speed; a mass
+   outside that range is refused.
 """
 
 from __future__ import annotations
@@ -351,6 +353,15 @@ def _start(var_md):
     return s
 
 
+def _autopilot_design(master) -> dict | None:
+    """The "design" table of the gains file the system's autopilot FMU ships (its design
+    mass and mass range schedule the approach speed), None if it has none."""
+    from steepland_autopilot.autopilot import GAINS_FILE, load_gains
+    comp = master.components.get("autopilot")
+    path = comp.unzip / "resources" / "data" / GAINS_FILE if comp is not None else None
+    return load_gains(str(path))["design"] if path is not None and path.is_file() else None
+
+
 class ResolvedCampaign:
     """A campaign bound to a system: `parameters(run)` gives a run's full parameter set."""
 
@@ -365,6 +376,7 @@ class ResolvedCampaign:
             self.variables = {f"{c.name}.{v.name}": Variable(v.type, v.causality, _start(v), v.unit)
                               for c in m.components.values() for v in c.md.modelVariables}
             self.components = list(m.components)
+            self.autopilot_design = _autopilot_design(m)
             binding = m.system_binding()
             try:
                 self.base = binding if spec.scenario is None else resolve_scenario(spec.scenario, self.ssp, m)
@@ -536,7 +548,10 @@ class ResolvedCampaign:
         values["autopilot.gross_weight"] = mass
         if "aircraft.airspeed0" in self.variables and "aircraft.airspeed0" not in explicit:
             design = float(self.value_of(values, "aircraft.airspeed0") or 61.73)
-            values["aircraft.airspeed0"] = approach_speed(mass, design)
+            try:
+                values["aircraft.airspeed0"] = approach_speed(mass, design, self.autopilot_design)
+            except ValueError as exc:
+                raise CampaignError(f"{self.where}: aircraft.mass: {exc}") from None
 
     def _steady_wind(self, values: dict, draws: dict) -> None:
         w = float(self.value_of(values, "wind.wind_speed") or 0.0)

@@ -34,7 +34,7 @@ COMMANDS = {"aileron_cmd": "position", "elevator_cmd": "position", "rudder_rate_
 FREE = ("runway_length", "gpip_from_threshold", "az_antenna_beyond_stop_end", "az_antenna_height",
         "el_antenna_x", "el_antenna_y", "el_antenna_height", "dme_offset_x", "dme_offset_y", "dme_offset_z",
         "decrab_height", "radar_blend_height", "radar_switch_height", "initial_wind_x_est",
-        "initial_wind_y_est", "innovation_gate_sigma", "outputs_at_step_end")
+        "initial_wind_y_est", "innovation_gate_sigma", "outputs_at_step_end", "gross_weight")
 
 
 def _deg(x: float) -> str:
@@ -67,6 +67,9 @@ def handover_markdown(gains: dict, md, aircraft: str) -> str:
               f"| true airspeed U0 | {d['U0']:.2f} m/s |", f"| flight path gamma0 | {_deg(d['gamma0'])} |",
               f"| angle of attack alpha0 | {_deg(d['alpha0'])} |", f"| pitch theta0 | {_deg(d['theta0'])} |",
               f"| air density | {d['rho']:.4g} kg/m3 |", f"| thrust | {ac['thrust_design']:.0f} N |",
+              f"| mass (approach speed U0 at it; `gross_weight` accepted {d['mass_min']:.0f} to "
+              f"{d['mass_max']:.0f} kg, U0 sqrt(gross_weight / mass) up to {d['approach_speed_ratio_max']:g} U0) "
+              f"| {d['mass']:.0f} kg |",
               f"| stabilizer | {_deg(ac['stabilizer_design'])} |",
               f"| throttle | {_deg(ac['throttle_design'])} above idle |",
               f"| main gear (x, y, z from the CG, body axes) | {', '.join(f'{g:.3f}' for g in ac['gear'])} m |",
@@ -112,7 +115,8 @@ def handover_markdown(gains: dict, md, aircraft: str) -> str:
               "STEEPLAND_LIBPYTHON override it. No network, no files outside the FMU.", "",
               "## Parameters a partner may change without a new design", "",
               ", ".join(f"`{n}`" for n in FREE) + ": the runway and MLS geometry, heights of the schedule, "
-              "initial wind estimates, the innovation gate and the output timing. `flare_height`, "
+              "initial wind estimates, the innovation gate, the output timing and the gross weight (within the "
+              "design's mass range above: the approach speed follows it). `flare_height`, "
               "`touchdown_sink_rate` and `glideslope_angle` change the paths the law follows, not its gains: "
               f"the gains were designed at {_deg(-d['gamma0'])} and {d['U0']:.2f} m/s; another glideslope or "
               "approach speed, another aircraft or other limits need `steepland design` (a new FMU).", "",

@@ -191,6 +191,10 @@ def gains_dict(design: Design) -> dict:
             # alpha-dot row scale al3/(al3 + CL_alphadot cbar/2U0) and q-dot per alpha-dot
             "kappa_alpha": lo["alpha3"] * lo["alpha4"],
             "q_per_alphadot": float(A9[iq, ith] / A9[ial, ith]) if A9[ial, ith] != 0.0 else 0.0,
+            # the approach-speed schedule's design mass and the gross weights it accepts
+            # (fmus/autopilot/approach_speed.py), from the aircraft data set
+            "mass": d["mass"], "mass_min": d["mass_min"], "mass_max": d["mass_max"],
+            "approach_speed_ratio_max": float(gd["approach_speed_ratio_max"]),
         },
         "aircraft": {
             "gear": [d["x_main_gear"], d["y_main_gear"], d["z_main_gear"]],
@@ -218,6 +222,7 @@ def gains_dict(design: Design) -> dict:
                                          "flare_retard_gear_height", "flare_retard_rate_dps",
                                          "flare_retard_speed_drop", "flare_integral_gear_height",
                                          "flare_final_sink_rate_max", "flare_final_target_x") if k in gd},
+            "flare_touchdown_pitch_rise": float(gd["flare_touchdown_pitch_rise"]),
             "decrab_tau": float(gd["decrab_tau"]), "decrab_easy_on": float(gd["decrab_easy_on"]),
             "bank_limit": math.radians(float(gd["bank_limit_deg"])),
             "radar_blend_height": float(gd["radar_blend_height"]),
