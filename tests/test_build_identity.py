@@ -92,6 +92,13 @@ direction cosines, the difference quotients and the decrab and equilibrium terms
 the outputs bit-identical, the touchdown unchanged. Again for the estimates reusing the velocity
 that Kinematics.eta_and_velocity computes on the same state, and the equilibrium's vector built
 from one list: bit-identical, the touchdown unchanged.
+The autopilot's for issue 12 item 1 (branch `s19b-mass`): the approach-speed schedule's design
+mass and accepted mass range (and its 1.08 U0 cap, and the flare path's 0.09 rad touchdown
+pitch rise) are read from the gains file, which `steepland design` now writes them into,
+instead of compiled-in B-737 constants; gross_weight is declared 1,000-1,000,000 kg (was
+20,000-100,000) with the design's mass as its start value and a mass outside the design's
+range refused at initialization: gains file, model code and modelDescription changed, the
+values the B-737 flies not, the touchdown unchanged to the last digit.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
