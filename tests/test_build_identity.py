@@ -117,7 +117,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "b253512cf0a399052e3dcd3e2a28465b66845c82a6e08194a22d38283395407e",
+    "autopilot": "2e1bd07447c42bcffa826c163634ff5f6f0e642bc2a56554e087b70c0ff39ad0",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }
