@@ -99,6 +99,9 @@ instead of compiled-in B-737 constants; gross_weight is declared 1,000-1,000,000
 20,000-100,000) with the design's mass as its start value and a mass outside the design's
 range refused at initialization: gains file, model code and modelDescription changed, the
 values the B-737 flies not, the touchdown unchanged to the last digit.
+The autopilot's again for a review: one memo per state and step instead of two (estimates,
+velocity) and the horizontal speed of the crab, capture and decrab paths in one helper: the
+outputs bit-identical (0 of 57,564 differ from the commit before), the touchdown unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -117,7 +120,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "2e1bd07447c42bcffa826c163634ff5f6f0e642bc2a56554e087b70c0ff39ad0",
+    "autopilot": "49120e2c3259f4f1adcddcc2b6553699b781d9d73975f76622be0602eac761f1",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }

@@ -270,8 +270,9 @@ class Autopilot:
         self.h_cmd = math.nan
         self.n_steps = 0
         self.out: dict = {}
-        self._e_memo: list | None = None   # (Xl, Xo, estimates) of the step running (_estimates)
-        self._v_memo: list | None = None   # (Xl, Xo, velocity / U0) of the states _eta saw (same step)
+        # per state (Xl, Xo) the step running has seen: [Xl, Xo, velocity / U0 (from _eta) or
+        # None, estimates (_estimates) or None]; None outside a step (_state_memo)
+        self._memo: list | None = None
 
     # ---- helpers ------------------------------------------------------------------------
 
@@ -282,11 +283,27 @@ class Autopilot:
     def _winds(self, Xl, Xo) -> tuple[float, float]:
         return float(Xo[self._i_wx]), float(Xl[self._i_wy])
 
+    def _state_memo(self, Xl, Xo) -> list | None:
+        """The step's memo entry of the state (Xl, Xo), made on first sight; None outside a
+        step (a caller may then have changed a state in place). The entry holds the arrays
+        themselves, so the same objects are the same state: no step changes a filter state
+        in place, and the memo lives for one step only (`step`)."""
+        memo = self._memo
+        if memo is None:
+            return None
+        for entry in memo:
+            if entry[0] is Xl and entry[1] is Xo:
+                return entry
+        entry = [Xl, Xo, None, None]
+        memo.append(entry)
+        return entry
+
     def _eta(self, Xl, Xo):
         xl, xo = Xl.tolist(), Xo.tolist()           # (_winds, on Python floats)
         e_l, e_o, xi_l, xi_o, vel = self.kin.eta_and_velocity(xl[:7], xo[:9], xo[self._i_wx], xl[self._i_wy])
-        if self._v_memo is not None:                # the state's velocity, for _estimates_of
-            self._v_memo.append((Xl, Xo, vel))
+        entry = self._state_memo(Xl, Xo)
+        if entry is not None:                       # the state's velocity, for _estimates_of
+            entry[2] = vel
         return e_l, e_o, xi_l, xi_o
 
     def _x3d(self, Xo) -> list:
@@ -464,12 +481,11 @@ class Autopilot:
         """One 0.1 s step with the sensor outputs m. `commands` = (lateral, longitudinal)
         forces the next commands instead of the law's (to run the filters alone along a
         recorded flight)."""
-        self._e_memo = []                    # the estimates memo lives for one step
-        self._v_memo = []
+        self._memo = []                      # the states' memo lives for one step
         try:
             return self._step(t, m, commands)
         finally:
-            self._e_memo = self._v_memo = None
+            self._memo = None
 
     def _step(self, t: float, m, commands) -> dict:
         self.t = float(t)
@@ -567,31 +583,24 @@ class Autopilot:
     def _estimates(self, Xl, Xo) -> dict:
         """The estimates of the state (Xl, Xo) in runway-frame units. A step asks for them
         3 to 4 times (mode logic, both desired paths, outputs) on two states only, X-_k
-        and the state its command is computed at: each is computed once per step (the
-        memo holds the arrays themselves, so the same objects are the same state: no step
-        changes a filter state in place; it lives for one step only: `step`)."""
-        memo = self._e_memo
-        if memo is None:                    # outside a step: a caller may have changed a state
-            return self._estimates_of(Xl, Xo)
-        for xl_, xo_, e in memo:
-            if xl_ is Xl and xo_ is Xo:
-                return e
-        e = self._estimates_of(Xl, Xo)
-        memo.append((Xl, Xo, e))
-        return e
+        and the state its command is computed at: each is computed once per step
+        (_state_memo)."""
+        entry = self._state_memo(Xl, Xo)
+        if entry is None:
+            return self._estimates_of(Xl, Xo, None)
+        if entry[3] is None:
+            entry[3] = self._estimates_of(Xl, Xo, entry[2])
+        return entry[3]
 
-    def _estimates_of(self, Xl, Xo) -> dict:
+    def _estimates_of(self, Xl, Xo, vel) -> dict:
+        """vel: the state's velocity / U0 as Kinematics.eta_and_velocity computed it
+        (velocity()'s bits), or None."""
         U0 = self.U0
         xl, xo = Xl.tolist(), Xo.tolist()           # Python floats: float(X[i]), cheaper
         phi, psi, beta = xl[0], xl[1], xl[2]
         thp, up, al = xo[0], xo[1], xo[2]
         theta = self.theta0 + thp
-        for xl_, xo_, vel in self._v_memo or ():    # eta_and_velocity's: velocity()'s bits
-            if xl_ is Xl and xo_ is Xo:
-                xd, yd, zd = vel
-                break
-        else:
-            xd, yd, zd = self.kin.velocity(phi, theta, psi, up, beta, al)
+        xd, yd, zd = vel if vel is not None else self.kin.velocity(phi, theta, psi, up, beta, al)
         return dict(x=xo[4] * U0, y=xl[5] * U0, h=-xo[5] * U0, vx=xd * U0,
                     vy=yd * U0, vz=zd * U0, phi=phi, theta=theta, psi=psi, beta=beta, alpha=al, u=up,
                     gamma=math.atan2(-zd, math.hypot(xd, yd)))
@@ -694,12 +703,19 @@ class Autopilot:
 
     # ---- desired paths and the law --------------------------------------------------------
 
+    def _horizontal_speed(self, e: dict) -> float:
+        """Vh: the horizontal airspeed / U0 of the estimates e in still air and wings level,
+        (1 + u') cos(theta - alpha0) + alpha' sin(theta - alpha0) (the crab, capture and
+        decrab paths' heading and sideslip are solved at it)."""
+        th = e["theta"] - self.alpha0
+        return (1.0 + e["u"]) * math.cos(th) + e["alpha"] * math.sin(th)
+
     def _crab(self, e: dict, wx: float, wy: float) -> tuple[float, float]:
         """Desired heading and inertial sideslip for zero aerodynamic sideslip and zero
         cross-runway velocity (wings level): beta_d = -beta_s(psi), the steady-crosswind
         sideslip (paper: z3 = -beta_ws), psi_d from y-dot = 0."""
         U0 = self.U0
-        Vh = (1.0 + e["u"]) * math.cos(e["theta"] - self.alpha0) + e["alpha"] * math.sin(e["theta"] - self.alpha0)
+        Vh = self._horizontal_speed(e)
         psi = 0.0
         beta = 0.0
         for _ in range(4):
@@ -709,14 +725,13 @@ class Autopilot:
 
     def _capture_terms(self, e: dict) -> tuple:
         """What _capture_z's iteration takes from the estimates e, once per state: U0 Vh
-        (Vh as in _crab) and Kinematics.velocity's body velocity and pitch terms, so that
+        (_horizontal_speed) and Kinematics.velocity's body velocity and pitch terms, so that
         the iteration evaluates the velocity at heading 0 without the direction cosines:
         at psi = 0 they are exact in (phi, theta) (cos 0 = 1, sin 0 = 0: the products with
         them are the same floats), so (a, b) are velocity(phi, theta, 0, ...)'s bits. The
         0 * vbx term is kept: a diverged (infinite) estimate still gives NaN, as there."""
         u, alpha = e["u"], e["alpha"]
-        th = e["theta"] - self.alpha0
-        Vh = (1.0 + u) * math.cos(th) + alpha * math.sin(th)
+        Vh = self._horizontal_speed(e)
         ca, sa = self.kin.ca, self.kin.sa
         vbx = (1.0 + u) * ca - alpha * sa
         vbz = (1.0 + u) * sa + alpha * ca
@@ -770,7 +785,7 @@ class Autopilot:
 
     def _decrab_z(self, s: float, e: dict, wx: float, wy: float) -> list:
         U0 = self.U0
-        Vh = (1.0 + e["u"]) * math.cos(e["theta"] - self.alpha0) + e["alpha"] * math.sin(e["theta"] - self.alpha0)
+        Vh = self._horizontal_speed(e)
         psi = self.psi_crab * (1.0 - s)
         beta = -math.tan(psi) * Vh
         beta_s = (math.sin(psi) * wx - math.cos(psi) * wy) / U0
