@@ -71,7 +71,7 @@ def test_a_bad_data_file_is_refused_before_anything_is_built(tmp_path, capsys):
 
 # ------------------------------------------------------------------ the second airframe
 
-def test_the_md11_data_set_is_derived_complete_and_flies_6_deg_above_idle():
+def test_the_md11_data_set_is_derived_complete_and_flies_its_glideslope_above_idle():
     from steepland.analysis.linear_models import G0
     from steepland_aircraft.model import Aircraft, Airframe
     from steepland_aircraft.trim import trim
@@ -79,10 +79,12 @@ def test_the_md11_data_set_is_derived_complete_and_flies_6_deg_above_idle():
     assert aircraft_data.read_meta(aircraft_data.resolve("md11"))["aircraft"] == "MD-11"
     tr = trim(Aircraft(Airframe(d)), d["design_airspeed_mps"], d["design_gamma_rad"])
     assert tr.residual < 1e-8
-    assert d["design_gamma_rad"] == pytest.approx(-0.10471975511965978)
-    # on the 6 deg path at its approach speed the thrust is above idle: the path is flyable
+    # its glideslope: 5.3 deg, the steepest (to 0.1 deg) with the B-737's idle margin over
+    # 0-10 m/s above the approach speed (tools/idle_margin_speed.py --glideslope)
+    assert d["design_gamma_rad"] == pytest.approx(math.radians(-5.3), abs=1e-15)
+    # on that path at its approach speed the thrust is above idle: the path is flyable
     assert d["thrust_idle"] < tr.thrust < d["thrust_max"]
-    assert (tr.thrust - d["thrust_idle"]) / (d["mass"] * G0) > 0.002
+    assert (tr.thrust - d["thrust_idle"]) / (d["mass"] * G0) > 0.015
     assert d["alpha_ref"] < d["alpha_stall"] and tr.alpha < d["alpha_stall"]
 
 

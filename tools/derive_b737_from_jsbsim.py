@@ -69,7 +69,6 @@ DEG = math.pi / 180.0
 # ----------------------------------------------------------------------------
 # Design point and configuration
 # ----------------------------------------------------------------------------
-GAMMA_DEG = -6.0                 # glideslope
 RHO_DESIGN = 1.225               # kg/m^3 (ISA sea level)
 H_SL_FT = 0.0                    # ISA sea level ...
 TERRAIN_FT = -500.0              # ... with the ground 500 ft below: no ground effect
@@ -109,7 +108,7 @@ class Profile:
 
 PROFILES = {
     "b737": Profile(
-        name="b737", aircraft="B-737", model="737", engine="CFM56", v_design=61.73,
+        name="b737", aircraft="B-737", model="737", engine="CFM56", v_design=61.73, gamma_deg=-6.0,
         v_design_text="61.73 m/s", fuel_lbs=(3500.0, 3500.0, 0.0), weight_lbs=90000.0,
         contacts=("Left Main Gear", "Right Main Gear", "Nose Gear"), ground_effect_model="737",
         fin_arm_ft=None, fin_arm_text="",
@@ -142,7 +141,7 @@ PROFILES = {
             "accessible)."),
     ),
     "md11": Profile(
-        name="md11", aircraft="MD-11", model="MD11", engine="CF6-80C2", v_design=65.70,
+        name="md11", aircraft="MD-11", model="MD11", engine="CF6-80C2", v_design=65.70, gamma_deg=-5.3,
         v_design_text="65.70 m/s",
         fuel_lbs=(7500.0, 7500.0, 7500.0, 7500.0), weight_lbs=408300.0,
         contacts=("LEFT_MLG", "RIGHT_MLG", "NOSE_LG"), ground_effect_model="737",
@@ -169,14 +168,16 @@ PROFILES = {
         ds_rate_text="assumption (no MD-11 figure found): the B-737's 0.4 deg/s stabilizer trim rate",
         header="MD-11 landing-configuration data set for steepland.", doc="docs/md11-data.md",
         description=(
-            "MD-11 (three-engine wide-body transport) on the steepland 6 deg approach: aircraft data set at the "
-            "design point (landing flaps, gear down, 65.70 m/s true airspeed, -6 deg flight path, ISA sea level, "
+            "MD-11 (three-engine wide-body transport) on its 5.3 deg steep approach: aircraft data set at the "
+            "design point (landing flaps, gear down, 65.70 m/s true airspeed, -5.3 deg flight path, ISA sea level, "
             "408,300 lb), derived by the same tool as the B-737's from JSBSim's public MD11 model, with the same "
             "handbook estimates for the derivatives that model lacks. Every figure carries its source."),
         derivation_tail=(
             "The design airspeed is the model's 1-g stall speed in landing configuration (CL_max = the CLalpha "
             "table's peak plus dCLflap, at 408,300 lb) times 1.1541, the ratio of the paper's 61.73 m/s to the "
-            "same stall speed of JSBSim's 737; docs/md11-data.md."),
+            "same stall speed of JSBSim's 737. The flight path is the steepest (to 0.1 deg) on which the model "
+            "keeps the B-737's idle-thrust margin from its approach speed to 10 m/s above it "
+            "(tools/idle_margin_speed.py --glideslope); docs/md11-data.md."),
     ),
 }
 P = PROFILES["b737"]       # the airframe being derived (main() sets it)
@@ -225,7 +226,7 @@ def trim_jsbsim():
     fdm["ic/terrain-elevation-ft"] = TERRAIN_FT
     fdm["ic/h-sl-ft"] = H_SL_FT
     fdm["ic/vt-kts"] = P.v_design / KT
-    fdm["ic/gamma-deg"] = GAMMA_DEG
+    fdm["ic/gamma-deg"] = P.gamma_deg
     fdm["ic/beta-deg"] = 0.0
     fdm["ic/phi-deg"] = 0.0
     fdm["ic/psi-true-deg"] = 0.0
@@ -245,8 +246,8 @@ def trim_jsbsim():
             raise RuntimeError(f"after trim {prop} = {fdm[prop]}, expected {want}")
     if abs(fdm["velocities/vt-fps"] * FT - P.v_design) > 1e-3:
         raise RuntimeError("trim airspeed differs from the design airspeed")
-    if abs(fdm["flight-path/gamma-deg"] - GAMMA_DEG) > 1e-3:
-        raise RuntimeError("trim flight-path angle differs from -6 deg")
+    if abs(fdm["flight-path/gamma-deg"] - P.gamma_deg) > 1e-3:
+        raise RuntimeError(f"trim flight-path angle differs from {P.gamma_deg:g} deg")
     return fdm, root
 
 
@@ -662,7 +663,7 @@ def derive():
     # ------------------------------------------------------------------------------
     ds = DataSet()
     at_trim = (f"{SCRIPT}: central difference at the JSBSim trim point "
-               f"(alpha {alpha0:.5f} rad, {P.v_design_text}, gamma {GAMMA_DEG:g} deg, ISA SL, flaps 1, gear down, "
+               f"(alpha {alpha0:.5f} rad, {P.v_design_text}, gamma {P.gamma_deg:g} deg, ISA SL, flaps 1, gear down, "
                f"{P.weight_lbs:,.0f} lb), moments about the trim CG")
     X = P.xml
     top = ET.parse(xml_path).getroot()
@@ -1236,7 +1237,7 @@ def to_toml(ds: DataSet, trim: dict, trim_units: dict, tables: dict) -> str:
            f"aircraft = {_str(P.aircraft)}",
            f"description = {_str(P.description)}",
            f"design_airspeed_mps = {_num(P.v_design)}",
-           f"design_gamma_rad = {repr(GAMMA_DEG * DEG)}",
+           f"design_gamma_rad = {repr(P.gamma_deg * DEG)}",
            f"design_rho_kgm3 = {_num(RHO_DESIGN)}",
            f"flaps = {_str('landing flaps, full (JSBSim fcs/flap-pos-norm = 1)')}",
            f"gear = {_str('down (JSBSim gear/gear-pos-norm = 1)')}",
@@ -1258,7 +1259,7 @@ def to_toml(ds: DataSet, trim: dict, trim_units: dict, tables: dict) -> str:
     out.append("[jsbsim_trim]")
     for k, v in trim.items():
         out.append(f"{k} = {_num(v)}")
-    out.append(f"source = {_str(f'{SCRIPT}: JSBSim {jsbsim.__version__} {P.model} full trim (simulation/do_simple_trim = 1), flaps full, gear down, {P.v_design_text} TAS, gamma {GAMMA_DEG:g} deg, ISA sea level, terrain 500 ft below')}")
+    out.append(f"source = {_str(f'{SCRIPT}: JSBSim {jsbsim.__version__} {P.model} full trim (simulation/do_simple_trim = 1), flaps full, gear down, {P.v_design_text} TAS, gamma {P.gamma_deg:g} deg, ISA sea level, terrain 500 ft below')}")
     out.append("units = { " + ", ".join(f"{k} = {_str(u)}" for k, u in trim_units.items()) + " }")
     out.append("")
     return "\n".join(out)

@@ -137,7 +137,9 @@ def approx_trim(data: Mapping[str, float], U0: float = U0_DEFAULT, gamma0: float
     a_guess = (W * math.cos(gamma0) / (q0 * S) - data["CL_0"]) / data["CL_alpha"]
     x0 = [a_guess, data.get("ds_ref", 0.0), 0.05]
     sol, info, ier, msg = scipy.optimize.fsolve(res, x0, full_output=True, xtol=1e-13)
-    if ier != 1 or max(abs(r) for r in res(sol)) > 1e-9:
+    # fsolve may stop short of xtol on a solution that is exact to rounding ("not making
+    # good progress", residuals ~1e-18): the residual, not its flag, says whether it trims
+    if max(abs(r) for r in res(sol)) > 1e-9:
         raise ValueError(f"approx_trim: no trim at {U0} m/s, gamma {math.degrees(gamma0):.2f} deg: {msg}")
     a, ds, t = float(sol[0]), float(sol[1]), float(sol[2] * W)
     return TrimPoint(U0, gamma0, a, a + gamma0, de, ds, t, rho, "approx_trim")

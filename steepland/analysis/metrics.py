@@ -14,7 +14,10 @@ import numpy as np
 
 LATERAL_BAND = 3.0      # m, the localizer band
 GLIDESLOPE_BAND = 1.5   # m, the glideslope band
+#: rad: the glideslope of a flight that does not set the autopilot's glideslope_angle (the
+#: FMU's start value, the B-737's 6 deg)
 GLIDESLOPE = math.radians(6.0)
+GLIDESLOPE_PARAMETER = "autopilot.glideslope_angle"
 #: the autopilot's Boolean outputs that start each capture, and those whose first sample ends
 #: the settling window (the manoeuvres after the captures)
 LOCALIZER_ENGAGED = "autopilot.localizer_engaged"
@@ -43,9 +46,16 @@ def _settle(t: np.ndarray, err: np.ndarray, start: int, end: int, band: float) -
     return float(t[last] - t[start]) if last <= end else math.nan
 
 
+def glideslope_of(flight) -> float:
+    """The glideslope (rad, positive) the flight's autopilot flew: its scenario's
+    autopilot.glideslope_angle (steepland.glideslope: set when the design's is not 6 deg)."""
+    scenario = getattr(flight, "scenario", None) or {}
+    return float(scenario.get(GLIDESLOPE_PARAMETER, GLIDESLOPE))
+
+
 def glideslope_error(flight) -> np.ndarray:
-    """True CG height above the 6 deg glideslope through the GPIP (runway x = 0), m."""
-    return flight["aircraft.height_cg"] + flight["aircraft.x_rwy"] * math.tan(GLIDESLOPE)
+    """True CG height above the flight's glideslope through the GPIP (runway x = 0), m."""
+    return flight["aircraft.height_cg"] + flight["aircraft.x_rwy"] * math.tan(glideslope_of(flight))
 
 
 def landing_metrics(flight) -> dict[str, float]:

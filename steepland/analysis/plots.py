@@ -25,7 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-GLIDESLOPE = math.radians(6.0)
+from .metrics import glideslope_of
+
 DEG = 180.0 / math.pi
 PAPER = "grey"
 #: the paper's reference values drawn on the plot (see the module docstring)
@@ -47,11 +48,12 @@ def _panels(f):
     has = lambda k: k in f  # noqa: E731
     x = g("aircraft.x_rwy")
     h = g("aircraft.height_cg")
-    path = -x * math.tan(GLIDESLOPE)
+    gs = glideslope_of(f)
+    path = -x * math.tan(gs)
     panels = [
         ("lateral offset (m)", [(g("aircraft.y_rwy"), "y, CG")],
          [(PAPER_OVERSHOOT, "paper: overshoot rarely > 7.6 m"), (-PAPER_OVERSHOOT, None)]),
-        ("height (m)", [(h, "CG height"), (np.maximum(path, 0.0), "6 deg glideslope")], []),
+        ("height (m)", [(h, "CG height"), (np.maximum(path, 0.0), f"{math.degrees(gs):.3g} deg glideslope")], []),
         ("glideslope error (m)", [(h - path, "height - glideslope")], []),
         ("roll (deg)", [(g("aircraft.phi") * DEG, "phi")], []),
         ("yaw (deg)", [(g("aircraft.psi") * DEG, "psi")], []),

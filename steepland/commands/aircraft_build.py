@@ -14,6 +14,7 @@ import json
 from pathlib import Path
 
 from ..design.pipeline import GAINS_FILE, dumps, gains_dict, run_design
+from ..glideslope import check_flyable
 from ..runtime import aircraft_data
 
 
@@ -31,8 +32,9 @@ def aircraft_lines() -> list[str]:
 def build_aircraft(aircraft: str, dest: Path | None = None) -> list[Path]:
     """Build the four FMUs and steepland.ssp for `aircraft` (a known name or a data file) into
     dest (default build/<name>); return what was written, the gains file first. Raises
-    ValueError naming the file and field for bad data, DesignError naming the axis when the
-    design cannot be stabilized, before any FMU is built."""
+    ValueError naming the file and field for bad data (a design flight path the autopilot
+    cannot fly among them), DesignError naming the axis when the design cannot be stabilized,
+    before any FMU is built."""
     from ..fmi.builder import build_all
     from ..ssp.system_build import build_system
     path = aircraft_data.resolve(aircraft)
@@ -40,6 +42,7 @@ def build_aircraft(aircraft: str, dest: Path | None = None) -> list[Path]:
     design = run_design(aircraft=path)      # loads and checks the whole data file first
     dest = Path(dest) if dest is not None else Path("build") / meta["name"]
     text = dumps(gains_dict(design))
+    check_flyable(path, json.loads(text))    # its flare path exists on the design's glideslope
     dest.mkdir(parents=True, exist_ok=True)
     gains_path = dest / GAINS_FILE
     gains_path.write_text(text)

@@ -111,7 +111,9 @@ def table2_rows(ssp: Path, seeds: int, stop: float = 400.0, progress: bool = Tru
                file=sys.stderr)
     t0 = time.perf_counter()
     for k, (scenario, seed) in enumerate(runs, 1):
-        f = fly(scenario.parameters(), seed=seed, ssp=ssp, stop_time=stop)
+        # the archive's own parameter set: another aircraft's system flies the paper's
+        # conditions at its approach speed, start point and glideslope (steepland build --aircraft)
+        f = fly(scenario.name, seed=seed, ssp=ssp, stop_time=stop)
         td = f.touchdown
         rows.append((scenario, seed, td, landing_metrics(f)))
         bar.update(1)

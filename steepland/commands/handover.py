@@ -122,7 +122,8 @@ def handover_markdown(gains: dict, md, aircraft: str) -> str:
               "design's mass range above: the approach speed follows it). `flare_height`, "
               "`touchdown_sink_rate` and `glideslope_angle` change the paths the law follows, not its gains: "
               f"the gains were designed at {_deg(-d['gamma0'])} and {d['U0']:.2f} m/s; another glideslope or "
-              "approach speed, another aircraft or other limits need `steepland design` (a new FMU).", "",
+              "approach speed, another aircraft or other limits need `steepland design` (a new FMU)."
+              + _glideslope_note(gains), "",
               "## Files beside the FMU", "",
               "* `steepland_autopilot_in.csv`, `_ref.csv`, `_ref.opt`: FMI cross-check input and reference "
               "(30 s of the B-737's default approach; for another aircraft they are not produced).",
@@ -130,6 +131,15 @@ def handover_markdown(gains: dict, md, aircraft: str) -> str:
               "* `start.json`: a calm 30 deg intercept for this aircraft (aircraft and autopilot parameters).",
               "* `partner_example.py`: `python partner_example.py AIRCRAFT.fmu` flies it (fmpy only).", ""]
     return "\n".join(lines)
+
+
+def _glideslope_note(gains: dict) -> str:
+    """For a design whose glideslope is not the FMU's start value of `glideslope_angle`."""
+    from ..glideslope import autopilot_parameters
+    gs = autopilot_parameters(gains).get("glideslope_angle")
+    return "" if gs is None else (f" Set `glideslope_angle` = {gs!r} rad ({math.degrees(gs):.3g} deg), the "
+                                  "design's: its start value is the 6 deg of the B-737's design (`start.json` "
+                                  "sets it).")
 
 
 def start_parameters(gains: dict) -> dict:

@@ -38,6 +38,7 @@ from steepland_wind.interface import OUTPUTS as WIND_OUTPUT_TABLE
 from steepland_wind.shear import SteadyWind
 
 from ..analysis.metrics import landing_metrics
+from ..glideslope import autopilot_parameters, glideslope_angle
 from ..runtime.aircraft_data import load as load_aircraft_data
 from ..runtime.aircraft_data import load_tables as load_aircraft_tables
 from .result import TOUCHDOWN, Flight
@@ -146,7 +147,7 @@ def _track_heading(V: float, track: float, wx: float, wy: float) -> float:
 def initial_state(scn: Scenario, gains: dict | None = None) -> dict:
     """Start point for the scenario: on the intercept track, `warmup` seconds before the
     point where eq 111 engages, at the height that makes the glideslope capture criterion
-    true there too (simultaneous capture)."""
+    true there too (simultaneous capture), for the glideslope the gains were designed for."""
     g = gains or load_gains()
     U0 = g["design"]["U0"]
     gu = g["guidance"]
@@ -161,7 +162,7 @@ def initial_state(scn: Scenario, gains: dict | None = None) -> dict:
     y_c = -d_loc
     x_c = scn.x_capture
     x0, y0 = x_c - scn.warmup * gx, y_c - scn.warmup * gy
-    gs = math.radians(6.0)
+    gs = glideslope_angle(g)
     if scn.height0 is None:
         lead = U0 * abs(gu["gs_capture_ratio"]) * gs
         h0 = -x_c * math.tan(gs) - lead + 1.0
@@ -205,6 +206,8 @@ def fly(scn: Scenario | None = None, gains: dict | None = None, stop_at_touchdow
     sens = SensorModel(sp)
     s_out = dict(zip(SENSOR_OUTPUTS, sens.initial([out[n] for n in SENSOR_INPUTS])))
     ap_params = {"outputs_at_step_end": scn.hold_autopilot_outputs}
+    glideslope = autopilot_parameters(g)        # the design's glideslope, if not the FMU's 6 deg
+    ap_params.update(glideslope)
     ap_params.update(scn.autopilot_params)
     ap = Autopilot(g, ap_params)
     ap_out = ap.outputs()
@@ -264,7 +267,8 @@ def fly(scn: Scenario | None = None, gains: dict | None = None, stop_at_touchdow
                theta=td.theta, phi=td.phi, psi=td.psi)
     columns = {f"{comp}.{n}": np.asarray(v) for comp, d in rec.items() for n, v in d.items()}
     flight = Flight(np.asarray(rec_t), columns, {"backend": "in-process", "step": DT},
-                    {k: UNITS.get(k) for k in columns}, seed=scn.seed)
+                    {k: UNITS.get(k) for k in columns}, seed=scn.seed,
+                    scenario={f"autopilot.{k}": v for k, v in glideslope.items()})
     return Run(scn, flight, tdd, notes, warnings, ap_inputs, autopilot=ap)
 
 

@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.linear_models import G0
+from ..glideslope import check_design_gamma
 from ..runtime import aircraft_data
 from . import guidance
 from .control import AxisLaw, design_laws
@@ -120,7 +121,8 @@ def _scale_controls(cfg: dict, text: str, data: dict) -> tuple[dict, str]:
 def run_design(config: str | Path | dict | None = None, aircraft=None) -> Design:
     """Design for the aircraft data set `aircraft` (a known name or a data file; None: the
     B-737). Raises DesignError (a ValueError) naming the axis when no stabilizing control
-    or filter gain exists, ValueError naming the file and field for bad aircraft data."""
+    or filter gain exists, ValueError naming the file and field for bad aircraft data (and
+    for a design flight path outside the autopilot's 1-12 deg glideslope range)."""
     data = None
     if isinstance(config, dict):
         cfg, text = config, json.dumps(config, sort_keys=True)
@@ -129,7 +131,9 @@ def run_design(config: str | Path | dict | None = None, aircraft=None) -> Design
     else:
         cfg, text = load_config(config)
     if aircraft is not None:
-        data = aircraft_data.load(aircraft_data.resolve(aircraft))
+        path = aircraft_data.resolve(aircraft)
+        data = aircraft_data.load(path)
+        check_design_gamma(path, data["design_gamma_rad"])   # the glideslope the autopilot flies
     dp = design_point(cfg, data)
     laws = design_laws(dp, cfg)
     fl = lateral_filter_model(dp, cfg)

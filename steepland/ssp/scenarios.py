@@ -25,7 +25,6 @@ from dataclasses import dataclass, field, replace
 
 V_APPROACH = 61.73          # m/s (120 kt), paper
 WIND = 5.14                 # m/s (10 kt), paper Table 2
-GLIDESLOPE = math.radians(6.0)
 CAPTURE_X = -5000.0         # m, along-track position of the capture point (before the GPIP)
 LEAD_S = 20.0               # s of straight flight before the capture point
 
@@ -49,10 +48,13 @@ class Scenario:
     figure: str = ""
 
     def parameters(self, gains: dict | None = None) -> dict[str, object]:
-        """The parameter set; gains: the autopilot's whose eq 111 and glideslope capture
-        place the start (None: the B-737's, fmus/autopilot/autopilot_gains.json)."""
+        """The parameter set; gains: the autopilot's whose eq 111, glideslope capture and
+        glideslope angle place the start (None: the B-737's, fmus/autopilot/autopilot_gains.json).
+        A design for another glideslope than the autopilot FMU's 6 deg start value sets it
+        (autopilot.glideslope_angle)."""
         from ..cosim.closed_loop import Scenario as LoopScenario
         from ..cosim.closed_loop import initial_state
+        from ..glideslope import autopilot_parameters
 
         wind_speed = WIND if self.wind else 0.0
         wind_from = WIND_FROM[self.wind] if self.wind else 0.0
@@ -71,6 +73,7 @@ class Scenario:
             "wind.wind_from": wind_from,
             "wind.shear_profile": 1 if self.shear else 0,
         }
+        p.update({f"autopilot.{k}": v for k, v in autopilot_parameters(gains).items()})
         p.update(self.extra)
         return p
 
