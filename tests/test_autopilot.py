@@ -390,8 +390,10 @@ def test_flare_path():
 
 def test_glideslope_capture_path():
     """The capture path starts at the aircraft's height and flight path (no step) and
-    converges to the glideslope; from below at the criterion it is the exponential the
-    aircraft is already on."""
+    converges to the glideslope; from below at the criterion its time constant is
+    CAPTURE_TAU_RATIO of the exponential the aircraft is already on, and its initial
+    flight-path rate e0dot (r - 2 tau)/tau^2 (r = e0/(-e0dot)): less than the
+    exponential's, without overshoot, and 1.5 m reached sooner."""
     for e0, e0dot in ((32.0, -6.45), (-28.0, -7.0), (10.0, 2.0)):
         tau = gd.capture_time_constant(e0, e0dot)
         assert gd.CAPTURE_TAU_MIN <= tau <= gd.CAPTURE_TAU_MAX
@@ -404,10 +406,18 @@ def test_glideslope_capture_path():
             num = (gd.capture_offset(t + h, e0, e0dot, tau)[0] - gd.capture_offset(t - h, e0, e0dot, tau)[0]) / (2 * h)
             assert abs(num - gd.capture_offset(t, e0, e0dot, tau)[1]) < 1e-6
         assert abs(gd.capture_offset(10 * tau, e0, e0dot, tau)[0]) < 0.02 * abs(e0) + 0.05
+    r = 40.0 / 6.45
     tau = gd.capture_time_constant(40.0, -6.45)
-    assert tau == pytest.approx(40.0 / 6.45)
-    for t in (0.0, 3.0, 9.0):                  # pure exponential: no overshoot
-        assert gd.capture_offset(t, 40.0, -6.45, tau)[0] == pytest.approx(40.0 * math.exp(-t / tau))
+    assert tau == pytest.approx(gd.CAPTURE_TAU_RATIO * r)
+    h = 1e-4
+    acc0 = (gd.capture_offset(h, 40.0, -6.45, tau)[1] - gd.capture_offset(0.0, 40.0, -6.45, tau)[1]) / h
+    assert acc0 == pytest.approx(-6.45 * (r - 2.0 * tau) / tau ** 2, rel=1e-3)
+    assert 0.0 < acc0 < 6.45 / r                  # less than the exponential's 6.45 / r
+    ts = np.arange(0.0, 60.0, 0.05)
+    path = [gd.capture_offset(t, 40.0, -6.45, tau)[0] for t in ts]
+    assert min(path) >= 0.0                       # no overshoot
+    first = lambda p: next(t for t, e in zip(ts, p) if abs(e) < 1.5)
+    assert first(path) < first([40.0 * math.exp(-t / r) for t in ts]) - 2.0
 
 
 def test_decrab_schedule():

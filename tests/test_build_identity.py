@@ -126,6 +126,11 @@ of 393.7 m.
 The autopilot's again for a review: the parallel-heading test of the localizer's arming
 logic from one guidance function (guidance.parallel_heading) instead of a second inline copy:
 the outputs bit-identical, the touchdown unchanged.
+The autopilot digest and the landing re-recorded for issue 11 item 5 (branch `s21-capture`,
+docs/autopilot.md 7.8): the MLS elevation bias estimated against the baro and taken off the
+measured elevation (a new Boolean parameter and a new output), and the glideslope capture
+path's time constant 0.65 of the exponential the aircraft is on at capture (floor 3 s): seed 1
+lands 392.5 m past the GPIP at 0.605 m/s instead of 394.5 m at 0.611 m/s.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -144,20 +149,20 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "a17ef7d41beeb7d39ae60f261cb5714d4ce4e179f8ab567984d01b72495da5aa",
+    "autopilot": "185b168f882517642c8b6091fd57de2eeaa73f54690ac9baf692ddd5adf39061",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.31550791973432,
-    "x_rwy": 394.5433096222618,
-    "y_rwy": 0.2315564587157569,
-    "sink_rate": 0.6106128753873694,
-    "theta": 0.10448877738842069,
-    "phi": 0.034786115864770435,
-    "psi": 0.007424180821092691,
+    "time": 110.26426091423008,
+    "x_rwy": 392.4927089358187,
+    "y_rwy": 0.23418017089747223,
+    "sink_rate": 0.6054951889019362,
+    "theta": 0.10584102335956158,
+    "phi": 0.034905993622111775,
+    "psi": 0.007577913896518757,
 }
 
 

@@ -23,6 +23,7 @@ from steepland.runtime.mls import MlsGeometry, mls_position
 
 from . import guidance as gd
 from .approach_speed import approach_speed, trim_offset
+from .elevation_bias import ElevationBias
 from .filters import AxisFilter
 from .flare_control import FlareControl
 from .innovation_gate import GATE_SIGMA, MEAS_LIMITS, InnovationGate, implausible
@@ -229,6 +230,7 @@ class Autopilot:
         self._i_wx = oi["w_x"]
         self._gate_sd = (self.lat.innovation_sd(), self.lon.innovation_sd())
         self._pre = _Preprocessing(g, self.kin.g, li, oi)
+        self.el_bias = ElevationBias()
         self.reset()
 
     # ---- state --------------------------------------------------------------------------
@@ -262,6 +264,7 @@ class Autopilot:
         self.t_init = math.nan             # when the filters started
         self.h_hold = 0.0
         self.flare_ctl.reset()
+        self.el_bias.reset()
         self.elevator_gain.reset()
         self.qbar.reset()
         self.k_qbar = self.qbar.k
@@ -414,7 +417,7 @@ class Autopilot:
         geo = self.geometry
         R, az = v["mls_range"], v["mls_azimuth"]
         if use_el:
-            x0, y0, z0 = mls_position(R, az, v["mls_elevation"], geo)
+            x0, y0, z0 = mls_position(R, az, v["mls_elevation"] - self.el_bias.e, geo)
         else:
             y0 = -R * math.sin(az)
             z0 = h_est - geo.h_az
@@ -450,6 +453,8 @@ class Autopilot:
         x = y = z = math.nan
         if have_y:
             x, y, z = self._mls_runway(v, use_el, h_est)
+            if mo[3] and ok["baro_altitude"] and self.params["elevation_bias_estimate"]:
+                self._learn_elevation_bias(v, x, y, z)
         c = self._pre
         # lateral: phi, psi, p_b, r_b, y', F_y (less the steady-wind xi term, eq 84)
         yl = np.array([v["phi_meas"], v["psi_meas"], v["p_meas"], v["r_meas"], y / U0,
@@ -474,6 +479,17 @@ class Autopilot:
                        -v["baro_altitude"] / U0, v["baro_sink_rate"] / U0 - eta_lon[5],
                        -(v["radar_altitude"] + d_gear) / U0])
         return yl, ml, yo, mo
+
+    def _learn_elevation_bias(self, v: dict, x: float, y: float, z: float) -> None:
+        """One sample of the elevation-bias estimate (elevation_bias.py): the height from the
+        corrected elevation plus what the correction took out is the measured one; the new
+        estimate corrects the next sample."""
+        geo = self.geometry
+        el = v["mls_elevation"]
+        d = math.hypot(x - geo.x_el, y - geo.y_el)
+        ce = math.cos(el)
+        h_mls = -z + d / (ce * ce) * self.el_bias.e
+        self.el_bias.update(h_mls, v["baro_altitude"], d, el)
 
     def _warn_inputs(self, ok: dict, used_lat: np.ndarray, used_lon: np.ndarray) -> None:
         """A warning when an input goes bad (NaN, +-inf or outside MEAS_LIMITS: always;
@@ -1054,6 +1070,7 @@ class Autopilot:
             stabilizer_est=self.ac["stabilizer_design"] + xo[8], rudder_est=xl[6],
             phi_bias_est=b_phi, theta_bias_est=b_theta, fx_bias_est=b_fx, fy_bias_est=b_fy,
             fz_bias_est=b_fz, baro_bias_est=b_baro, radar_bias_est=b_radar,
+            elevation_bias_est=self.el_bias.e,
             glideslope_error_est=e["h"] + e["x"] * self.tan_gs,
             height_cmd=float(self.h_cmd) if math.isfinite(self.h_cmd) else e["h"],
             psi_cmd=z_lat[1], phi_cmd=z_lat[0], beta_cmd=z_lat[2])

@@ -47,7 +47,13 @@ def glideslope_capture_criterion(below: float, gamma: float, gamma_gs: float, U0
     return below <= U0 * abs(ratio) * abs(gamma - gamma_gs)
 
 
-CAPTURE_TAU_MIN, CAPTURE_TAU_MAX = 5.0, 20.0
+#: the converging capture's time constant, as a fraction of e0/(-e0dot), the time constant of
+#: the exponential the aircraft is on at capture (docs/autopilot.md 7.8): with 1 the path of
+#: a Table 2 capture (33 m below, closing at 5.6 m/s) is within 1.5 / 0.5 m of the glideslope
+#: 18.1 / 24.6 s after the capture, with 0.65 after 15.1 / 19.9 s, asking for 71 % of the
+#: exponential's initial flight-path rate
+CAPTURE_TAU_RATIO = 0.65
+CAPTURE_TAU_MIN, CAPTURE_TAU_MAX = 3.0, 20.0
 
 
 def capture_time_constant(e0: float, e0dot: float) -> float:
@@ -56,11 +62,14 @@ def capture_time_constant(e0: float, e0dot: float) -> float:
     capture criterion, that is a step of several degrees in the flight path asked for, the
     elevator saturates and the loop, conditionally stable with the filter and the delay
     (lower gain margin -7 dB), can go into a limit cycle). e0 is the height below the
-    glideslope at capture, e0dot its rate. Converging (e0 e0dot < 0): tau = e0/(-e0dot)
-    within [5, 10] s, so that the path is the exponential the aircraft is already on;
-    otherwise 10 s."""
+    glideslope at capture, e0dot its rate. Converging (e0 e0dot < 0): tau =
+    CAPTURE_TAU_RATIO e0/(-e0dot) within [CAPTURE_TAU_MIN, CAPTURE_TAU_MAX]. With r =
+    e0/(-e0dot), the path (capture_offset) starts with the flight-path rate (second
+    derivative) e0dot (r - 2 tau)/tau^2: the exponential the aircraft is already on for
+    tau = r (the law before: its last metres took the slow tail), 71 % of it and a faster
+    tail for 0.65 r, none for r/2; otherwise CAPTURE_TAU_MAX."""
     if e0 * e0dot < 0.0:
-        return min(max(e0 / -e0dot, CAPTURE_TAU_MIN), CAPTURE_TAU_MAX)
+        return min(max(CAPTURE_TAU_RATIO * e0 / -e0dot, CAPTURE_TAU_MIN), CAPTURE_TAU_MAX)
     return CAPTURE_TAU_MAX
 
 

@@ -92,6 +92,9 @@ BOOL_PARAMETERS = (
     ("hold_while_armed", "before the localizer capture the lateral law holds the heading estimated 5 s after "
      "the filters start (HDG hold, localizer armed); false (the paper's open-loop filter run): its commands "
      "stay at trim until the capture", False),
+    ("elevation_bias_estimate", "the MLS elevation bias is estimated against the barometric altimeter "
+     "(the height difference's slope over the distance to the elevation antenna) and taken off the "
+     "measured elevation (elevation_bias.py); false: the elevation is used as measured", True),
     ("outputs_at_step_end", "the master passes this FMU's outputs on when its 0.1 s step ends (libcosim, "
      "steepland's master); false: at the next 0.05 s communication point", True),
 )
@@ -132,6 +135,7 @@ ESTIMATE_OUTPUTS = (
     ("fz_bias_est", "m/s2", "estimated accelerometer bias, stability-axis z pseudo-measurement"),
     ("baro_bias_est", "m", "estimated barometric-altitude bias"),
     ("radar_bias_est", "m", "estimated radar-altimeter bias"),
+    ("elevation_bias_est", "rad", "estimated MLS elevation bias (taken off the measured elevation)"),
     ("glideslope_error_est", "m", "estimated CG height above the glideslope (negative below)"),
     ("height_cmd", "m", "desired CG height of the active vertical path"),
     ("psi_cmd", "rad", "desired yaw angle (crab / decrab)"),
