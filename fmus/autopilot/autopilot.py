@@ -9,6 +9,9 @@ reach the aircraft at the next 0.05 s communication point, i.e. 0.1 s after the 
 the measurements describe. So the filter's sample instants are s_k = t_k - 0.05, the
 command computed at step k is applied over [s_k+1, s_k+2), and the law applies its
 gains to the one-step prediction X^_k+1 of eq 88 (a one-sample computation delay).
+
+The step's matrix products are `ndarray.dot`, not `@`: the same BLAS call and bits, without
+the matmul ufunc's dispatch cost (filters.py's docstring).
 """
 
 from __future__ import annotations
@@ -52,6 +55,9 @@ _READ_PLAN = tuple((n, _FLAG_OF.get(n), *MEAS_LIMITS[n]) for n in MEAS_NAMES)
 #: the filters' channels in the order of their measurement vectors (Autopilot._measurements)
 _LAT_MEAS = ("phi", "psi", "p_b", "r_b", "y", "fy")
 _LON_MEAS = ("theta", "q", "x", "z", "fx", "fz", "airspeed", "baro_h", "baro_sink", "radar")
+#: Autopilot._read's validity map of the usual step, every input good: one shared object (no
+#: caller changes it), so that the step's later tests are `ok is _ALL_GOOD`, not 16 lookups
+_ALL_GOOD = dict.fromkeys(MEAS_NAMES, True)
 
 
 class _Frozen:
@@ -89,8 +95,16 @@ def _rate_within(rate: float, rate_max: float, room_low: float, room_high: float
     (room_low, room_high: the travel left below and above the estimated position) and is
     never beyond +-rate_max, also when the estimate lies outside the travel (the aircraft
     FMU refuses a rate input beyond its physical range)."""
-    r = min(max(rate, room_low / T), room_high / T) if room_low <= room_high else rate
-    return min(max(r, -rate_max), rate_max)
+    # min(max(...)) written out as the builtins decide (max(a, b) is b only if b > a, min(a, b)
+    # b only if b < a: the same value, NaN included): four builtin calls a command cost more
+    if room_low <= room_high:
+        lo, hi = room_low / T, room_high / T
+        r = lo if lo > rate else rate
+        r = hi if hi < r else r
+    else:
+        r = rate
+    r = -rate_max if -rate_max > r else r
+    return rate_max if rate_max < r else r
 
 
 class _Preprocessing:
@@ -132,6 +146,20 @@ class _Preprocessing:
 
 def _a(x) -> np.ndarray:
     return np.asarray(x, dtype=float)
+
+
+class _StateMemo:
+    """What one step has worked out of one filter state (Autopilot._state_memo): the states
+    as lists of Python floats (tolist is one C call; numpy scalars read one by one cost more
+    than the arithmetic on them), and, once computed, its velocity / U0 (from _eta), its
+    estimates (_estimates) and the wind states' u' (_wind_u)."""
+
+    __slots__ = ("Xl", "Xo", "xl", "xo", "vel", "est", "wind_u")
+
+    def __init__(self, Xl, Xo):
+        self.Xl, self.Xo = Xl, Xo
+        self.xl, self.xo = Xl.tolist(), Xo.tolist()
+        self.vel = self.est = self.wind_u = None
 
 
 class Autopilot:
@@ -208,6 +236,11 @@ class Autopilot:
 
         ac = g["aircraft"]
         self.ac = ac
+        # _limit's constants as one tuple of floats (one attribute read a step, not 13 lookups)
+        self._limits = tuple(float(ac[k]) for k in (
+            "aileron_max", "rudder_max", "rudder_rate_max", "elevator_min", "elevator_max",
+            "stabilizer_design", "stabilizer_min", "stabilizer_max", "stabilizer_rate_max",
+            "throttle_design", "throttle_min", "throttle_max", "throttle_rate_max"))
         self.elevator_gain = SaturationGain(ac["elevator_min"], ac["elevator_max"], self.T)
         self.thrust_unit = d["thrust_unit"]
         self.geometry = MlsGeometry.from_runway(
@@ -281,8 +314,8 @@ class Autopilot:
         self.h_cmd = math.nan
         self.n_steps = 0
         self.out: dict = {}
-        # per state (Xl, Xo) the step running has seen: [Xl, Xo, velocity / U0 (from _eta) or
-        # None, estimates (_estimates) or None]; None outside a step (_state_memo)
+        # per state (Xl, Xo) the step running has seen: a _StateMemo; None outside a step
+        # (_state_memo)
         self._memo: list | None = None
 
     # ---- helpers ------------------------------------------------------------------------
@@ -294,27 +327,34 @@ class Autopilot:
     def _winds(self, Xl, Xo) -> tuple[float, float]:
         return float(Xo[self._i_wx]), float(Xl[self._i_wy])
 
-    def _state_memo(self, Xl, Xo) -> list | None:
-        """The step's memo entry of the state (Xl, Xo), made on first sight; None outside a
-        step (a caller may then have changed a state in place). The entry holds the arrays
-        themselves, so the same objects are the same state: no step changes a filter state
-        in place, and the memo lives for one step only (`step`)."""
+    def _state_memo(self, Xl, Xo) -> "_StateMemo":
+        """What the step running has worked out of the state (Xl, Xo), made on first sight (a
+        fresh one outside a step: a caller may then have changed a state in place). The
+        entry holds the arrays themselves, so the same objects are the same state: no step
+        changes a filter state in place, and the memo lives for one step only (`step`). A
+        step sees three states (X-_k, X^_k+1 and the one its command is computed at) and
+        asks for them about ten times (eta, estimates, the wind's u', outputs)."""
         memo = self._memo
-        if memo is None:
-            return None
-        for entry in memo:
-            if entry[0] is Xl and entry[1] is Xo:
-                return entry
-        entry = [Xl, Xo, None, None]
-        memo.append(entry)
-        return entry
+        if memo is not None:
+            for entry in memo:
+                if entry.Xl is Xl and entry.Xo is Xo:
+                    return entry
+            entry = _StateMemo(Xl, Xo)
+            memo.append(entry)
+            return entry
+        return _StateMemo(Xl, Xo)
+
+    def _wind_u(self, entry: "_StateMemo") -> float:
+        """Cw9[0] W: what the longitudinal wind states add to u' (numpy's product), once per
+        state a step (_vertical_path's eq 115 and outputs' airspeed read it)."""
+        if entry.wind_u is None:
+            entry.wind_u = float(self._cw9_u.dot(entry.Xo[9:15]))
+        return entry.wind_u
 
     def _eta(self, Xl, Xo):
-        xl, xo = Xl.tolist(), Xo.tolist()           # (_winds, on Python floats)
-        e_l, e_o, xi_l, xi_o, vel = self.kin.eta_and_velocity(xl[:7], xo[:9], xo[self._i_wx], xl[self._i_wy])
         entry = self._state_memo(Xl, Xo)
-        if entry is not None:                       # the state's velocity, for _estimates_of
-            entry[2] = vel
+        xl, xo = entry.xl, entry.xo                 # (_winds, on Python floats)
+        e_l, e_o, xi_l, xi_o, entry.vel = self.kin.eta_and_velocity(xl[:7], xo[:9], xo[self._i_wx], xl[self._i_wy])
         return e_l, e_o, xi_l, xi_o
 
     def _x3d(self, Xo) -> list:
@@ -332,7 +372,7 @@ class Autopilot:
                 return self._read_each(m)
             vals[n] = v
         self.last_valid.update(vals)
-        return vals, dict.fromkeys(MEAS_NAMES, True)
+        return vals, _ALL_GOOD
 
     def _read_each(self, m) -> tuple[dict, dict]:
         """_read, input by input, with the reason of each bad one."""
@@ -403,7 +443,7 @@ class Autopilot:
         """(theta_p, alpha, delta_T, delta_s) of the steady flight with u' = u_d and the
         glideslope-error rate hdot6 (guidance.longitudinal_equilibrium)."""
         # one array from one list of floats (np.concatenate converts each part: slower)
-        return self._eq_fused @ np.array([hdot6, u_d, *W.tolist(), *[eta3[i] for i in self.eq_rows]])
+        return self._eq_fused.dot(np.array([hdot6, u_d, *W.tolist(), *[eta3[i] for i in self.eq_rows]]))
 
     # ---- preprocessing ------------------------------------------------------------------
 
@@ -429,7 +469,7 @@ class Autopilot:
         xo = self.lon.X.tolist()                    # Python floats: float(X[i]), cheaper
         _, eta_lon, xi_lat, xi_lon = self.eta_pred
         use_el = not self.radar_mode
-        if all(map(ok.__getitem__, MEAS_NAMES)):
+        if ok is _ALL_GOOD:
             # every input good (the usual step): every channel has its inputs
             have_y = True
             ml = [True] * len(_LAT_MEAS)
@@ -466,7 +506,7 @@ class Autopilot:
         Xl, Xo = self.lat.X, self.lon.X
         xl = Xl.tolist()
         beta_a = c.beta_aero(xl, xi_lat[0])
-        alpha_a = xo[2] + float(self._cw9_a @ Xo[9:15]) + xi_lon[1]
+        alpha_a = xo[2] + float(self._cw9_a.dot(Xo[9:15])) + xi_lon[1]
         Vm = v["airspeed_meas"] / U0
         yV = math.sqrt(max(Vm * Vm - beta_a * beta_a - alpha_a * alpha_a, 0.0)) - 1.0 - xi_lon[0]
         d_gear = self.kin.gear_offset(xl[0], self.theta0 + xo[0])
@@ -478,7 +518,7 @@ class Autopilot:
     def _warn_inputs(self, ok: dict, used_lat: np.ndarray, used_lon: np.ndarray) -> None:
         """A warning when an input goes bad (NaN, +-inf or outside MEAS_LIMITS: always;
         flagged invalid: if the current mode uses it), and a note when it is good again."""
-        if not self.bad and all(map(ok.__getitem__, MEAS_NAMES)):
+        if not self.bad and (ok is _ALL_GOOD or all(map(ok.__getitem__, MEAS_NAMES))):
             return                                  # every input good, and none was bad
         needed = set()
         for k, chans in _LAT_CH.items():
@@ -614,17 +654,15 @@ class Autopilot:
         and the state its command is computed at: each is computed once per step
         (_state_memo)."""
         entry = self._state_memo(Xl, Xo)
-        if entry is None:
-            return self._estimates_of(Xl, Xo, None)
-        if entry[3] is None:
-            entry[3] = self._estimates_of(Xl, Xo, entry[2])
-        return entry[3]
+        if entry.est is None:
+            entry.est = self._estimates_of(entry)
+        return entry.est
 
-    def _estimates_of(self, Xl, Xo, vel) -> dict:
-        """vel: the state's velocity / U0 as Kinematics.eta_and_velocity computed it
-        (velocity()'s bits), or None."""
+    def _estimates_of(self, entry: "_StateMemo") -> dict:
+        """From the state's lists and its velocity / U0 as Kinematics.eta_and_velocity
+        computed it (velocity()'s bits), if _eta has seen the state."""
         U0 = self.U0
-        xl, xo = Xl.tolist(), Xo.tolist()           # Python floats: float(X[i]), cheaper
+        xl, xo, vel = entry.xl, entry.xo, entry.vel
         phi, psi, beta = xl[0], xl[1], xl[2]
         thp, up, al = xo[0], xo[1], xo[2]
         theta = self.theta0 + thp
@@ -849,7 +887,7 @@ class Autopilot:
             # head wind, and the aileron then went to its stop)
             z = np.array([0.0, self.psi_hold, float(Xl[2]), 0.0, 0.0, float(Xl[5]), 0.0])
             zdot = np.zeros(7)
-            zdot[2], zdot[5] = float(A[2] @ z), float(A[5] @ z)
+            zdot[2], zdot[5] = float(A[2].dot(z)), float(A[5].dot(z))
         elif self.lat_mode != gd.LAT_DECRAB and math.isfinite(self.loc_tau):
             tc = t - self.t_engage_lat
             k = self._capture_terms(e)
@@ -868,7 +906,7 @@ class Autopilot:
             s1 = min(gd.decrab_fraction(t + T - self.t_decrab, self.decrab_tau, self.decrab_easy), s_max)
             z, zdot = self._moving_path(self._decrab_z(s0, e, wx, wy), self._decrab_z(s1, e, wx, wy))
         self.z_lat = z
-        return z, zdot - A @ z
+        return z, zdot - A.dot(z)
 
     def _vertical_path(self, t: float, Xl, Xo):
         """Desired path of the 3D longitudinal law: (z, zeta) of eqs 114-121."""
@@ -907,17 +945,17 @@ class Autopilot:
         z5dot = (-hdot_d + self.tan_g0 * xdot) / U0                         # eq 121
         Wo = Xo[9:15]
         _, _, _, xi_lon = self.eta_pred
-        z2 = self.du_app - (float(self._cw9_u @ Wo) + xi_lon[0])            # eq 115 at V_app
+        z2 = self.du_app - (self._wind_u(self._state_memo(Xl, Xo)) + xi_lon[0])   # eq 115 at V_app
         if retard:
             z2 = self.flare_ctl.speed_reference(z2, e["u"], U0)
-        z2dot = -float(self._cw9_u @ (self.Aw_lon @ Wo))                    # eq 116
+        z2dot = -float(self._cw9_u.dot(self.Aw_lon.dot(Wo)))                    # eq 116
         e3 = self.kin.eta3d(self.eta_pred[1])
         th_d, _, d_T, d_s = self._equilibrium(z2, z5dot, Wo, e3).tolist()
         a_d = self.kin.alpha_for_path(e["phi"], self.theta0 + th_d, e["psi"], z2, e["beta"], gam)  # eq 117
         z = np.array([th_d, z2, a_d, q_d, z5, d_T, d_T * self._eq_S62, d_s])
         zdot = np.array([q_d, z2dot, 0.0, 0.0, z5dot, 0.0, 0.0, 0.0])
         self.z_lon = z
-        return z, zdot - self.law_g["Az"] @ z                              # zeta (eq 120 for row 5)
+        return z, zdot - self.law_g["Az"].dot(z)                              # zeta (eq 120 for row 5)
 
     def _lateral_law(self, t, Xl, Xo) -> np.ndarray:
         z, zeta = self._lateral_path(t, Xl, Xo)
@@ -946,7 +984,7 @@ class Autopilot:
         """Eq 109's gain products, -He (x - z) - Hw W - Hz z - Hzeta (zeta - eta), as one:
         -[He | Hw | Hz | Hzeta] [x - z; W; z; zeta - eta]. What z, zeta and eta hold, in
         which mode, is the law's (above); only the products are fused here."""
-        return self._law_fused[axis] @ np.concatenate((x - z, W, z, zeta - eta))
+        return self._law_fused[axis].dot(np.concatenate((x - z, W, z, zeta - eta)))
 
     def _longitudinal_law(self, t, Xl, Xo) -> np.ndarray:
         z, zeta = self._vertical_path(t, Xl, Xo)
@@ -979,17 +1017,20 @@ class Autopilot:
     def _limit(self, ul, uo, Xl, Xo):
         """Actuator limits, applied to the commands before the filters see them (so the
         filters' actuator states follow what the aircraft does)."""
-        ac, T = self.ac, self.T
+        T = self.T
+        (ail_max, rud_max, rud_rate, ele_min, ele_max, stab_0, stab_min, stab_max, stab_rate,
+         thr_0, thr_min, thr_max, thr_rate) = self._limits
         ail, rud = ul.tolist() if type(ul) is np.ndarray else ul      # (Python floats; the inputs untouched)
         ele, stab, thr = uo.tolist() if type(uo) is np.ndarray else uo
-        ail = min(max(ail, -ac["aileron_max"]), ac["aileron_max"])
-        dR = float(Xl[6])
-        rud = _rate_within(rud, ac["rudder_rate_max"], -ac["rudder_max"] - dR, ac["rudder_max"] - dR, T)
-        ele = min(max(ele, ac["elevator_min"]), ac["elevator_max"])
-        ds = ac["stabilizer_design"] + float(Xo[8])
-        stab = _rate_within(stab, ac["stabilizer_rate_max"], ac["stabilizer_min"] - ds, ac["stabilizer_max"] - ds, T)
-        th = ac["throttle_design"] + float(Xo[7])
-        thr = _rate_within(thr, ac["throttle_rate_max"], ac["throttle_min"] - th, ac["throttle_max"] - th, T)
+        ail = min(max(ail, -ail_max), ail_max)
+        dR = Xl[6].item()
+        rud = _rate_within(rud, rud_rate, -rud_max - dR, rud_max - dR, T)
+        ele = min(max(ele, ele_min), ele_max)
+        x_thr, x_stab = Xo[7:9].tolist()                 # (the throttle and stabilizer states)
+        ds = stab_0 + x_stab
+        stab = _rate_within(stab, stab_rate, stab_min - ds, stab_max - ds, T)
+        th = thr_0 + x_thr
+        thr = _rate_within(thr, thr_rate, thr_min - th, thr_max - th, T)
         return np.array([ail, rud]), np.array([ele, stab, thr])
 
     # ---- outputs ------------------------------------------------------------------------
@@ -1023,18 +1064,19 @@ class Autopilot:
         else:
             Xl, Xo = self.lat.X, self.lon.X
             _, _, xi_l, xi_o = self._eta(Xl, Xo)
+        entry = self._state_memo(Xl, Xo)
         e = self._estimates(Xl, Xo)
         # the states as Python floats, read by index (tolist is one C call; reading numpy
         # scalars one by one cost more than the arithmetic): the same values as float(X[i])
-        xl, xo = Xl.tolist(), Xo.tolist()
+        xl, xo = entry.xl, entry.xo
         c = self._pre
         U0 = self.U0
         wx, wy = xo[self._i_wx], xl[self._i_wy]     # (_winds)
         ca, sa = c.ca, c.sa
         Wo = Xo[9:15]
         beta_a = c.beta_aero(xl, xi_l[0])
-        u_a = e["u"] + float(self._cw9_u @ Wo) + xi_o[0]
-        a_a = e["alpha"] + float(self._cw9_a @ Wo) + xi_o[1]
+        u_a = e["u"] + self._wind_u(entry) + xi_o[0]
+        a_a = e["alpha"] + float(self._cw9_a.dot(Wo)) + xi_o[1]
         # products, not ** 2: a diverged filter's estimate must overflow to inf (published as 0)
         # rather than raise OverflowError from the float power
         u1 = 1.0 + u_a

@@ -10,6 +10,11 @@ bias rows of Phi are the identity, so X^_k+1's bias part is b^_k + F_b nu_k (eq 
 A channel whose measurement is missing (NaN, a validity flag false, or not in the
 current gain set) gets nu = 0: the filter coasts on its prediction for that channel.
 So does a channel the filter's innovation gate rejects (innovation_gate.py).
+
+The products are `ndarray.dot`, not `@`: for a matrix and a vector both make the same BLAS
+gemv call (the same bits), but `@` goes through the matmul ufunc's dispatch first, which
+costs 0.5 to 0.8 us more a call than these 6- to 35-column products themselves (measured
+on this machine, numpy 2.4; the autopilot's step makes about 20 of them).
 """
 
 from __future__ import annotations
@@ -64,12 +69,12 @@ class AxisFilter:
         return {name: innovation_sd(self.C, F, self.sigma, self.used[name]) for name, F in self.gains.items()}
 
     def predicted_measurement(self, u_prev) -> np.ndarray:
-        return self.C @ self.X + self.Du @ u_prev
+        return self.C.dot(self.X) + self.Du.dot(u_prev)
 
     def update(self, y: np.ndarray, valid, u_prev: np.ndarray, gain_set: str) -> np.ndarray:
         """Measurement update (eqs 87, 90-92); returns the filtered estimate X-_k. valid: one
         bool per channel (a list or an array)."""
-        nu = y - self._meas_matrix @ np.concatenate((self.X, u_prev))
+        nu = y - self._meas_matrix.dot(np.concatenate((self.X, u_prev)))
         # the mask and the zeroing on Python lists: 6 to 10 channels, where numpy's per-call
         # cost is more than the work (the list's selection is np.where's, value for value)
         used = self._used_lists[gain_set]
@@ -81,11 +86,13 @@ class AxisFilter:
             nu_l = nu.tolist()
             mask = self.gate.screen(nu_l, mask, gain_set)
             if not all(mask):
-                nu = np.array([v if k else 0.0 for v, k in zip(nu_l, mask)])
+                for i, k in enumerate(mask):    # (nu is this call's own array: zeroed in place)
+                    if not k:
+                        nu[i] = 0.0
         elif not all(mask):
             nu = np.where(mask, nu, 0.0)
         self.nu = nu
-        self.Xbar = self.X + self.gains[gain_set] @ nu
+        self.Xbar = self.X + self.gains[gain_set].dot(nu)
         return self.Xbar
 
     def predict(self, u: np.ndarray, eta, u_early: np.ndarray | None = None) -> np.ndarray:
@@ -93,11 +100,11 @@ class AxisFilter:
         product's concatenate takes either) held; the command u applied over the sample, or
         u_early over its first half and u over the second."""
         if u_early is None:
-            self.X = self._step_matrix @ np.concatenate((self.Xbar, u, eta))
+            self.X = self._step_matrix.dot(np.concatenate((self.Xbar, u, eta)))
         else:
-            self.X = self._step_matrix_held @ np.concatenate((self.Xbar, u_early, u, eta))
+            self.X = self._step_matrix_held.dot(np.concatenate((self.Xbar, u_early, u, eta)))
         return self.X
 
     def advance_half(self, X: np.ndarray, u: np.ndarray, eta) -> np.ndarray:
         """The state half a sample after X with u and eta (as in predict) held."""
-        return self._half_matrix @ np.concatenate((X, u, eta))
+        return self._half_matrix.dot(np.concatenate((X, u, eta)))

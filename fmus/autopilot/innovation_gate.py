@@ -154,20 +154,24 @@ class InnovationGate:
         n = len(keep)
         z_all = [math.nan] * n
         width_all = [math.nan] * n
+        mean_normal, widening, weight, clip = _MEAN_ABS_NORMAL, WARMUP_WIDENING, SCALE_WEIGHT, SCALE_CLIP
         for i in range(n):
             if not keep[i]:
                 in_use[i] = 0
-                mean_z[i] = _MEAN_ABS_NORMAL
+                mean_z[i] = mean_normal
                 streak[i] = 0
                 reopened[i] = False
                 continue
             z_all[i] = zi = abs(nu[i]) / sd[i]
             in_use[i] = used = in_use[i] + 1
-            warm = used <= warmup
-            m = mean_z[i] / _MEAN_ABS_NORMAL
-            scale = (m if m > 1.0 else 1.0) * (WARMUP_WIDENING if warm else 1.0)
-            width_all[i] = width = limit * scale
-            if not warm:
+            mz = mean_z[i]
+            m = mz / mean_normal
+            scale = m if m > 1.0 else 1.0
+            if used <= warmup:
+                scale *= widening                 # (past the warm-up the factor was 1.0: x * 1.0 = x)
+                width_all[i] = width = limit * scale
+            else:
+                width_all[i] = width = limit * scale
                 tested[i] += 1
                 if zi > z_max[i]:
                     z_max[i] = zi
@@ -175,8 +179,10 @@ class InnovationGate:
                 if zs > z_scaled_max[i]:
                     z_scaled_max[i] = zs
             if not enabled or zi <= width:
-                streak[i] = 0
-                reopened[i] = False
+                if streak[i]:
+                    streak[i] = 0
+                if reopened[i]:
+                    reopened[i] = False
             elif reopened[i]:
                 pass
             elif streak[i] >= max_rejections:
@@ -189,7 +195,7 @@ class InnovationGate:
                 keep[i] = False
                 self._events.append(("rejected", i, zi))
                 continue
-            mean_z[i] += SCALE_WEIGHT * ((zi if zi < SCALE_CLIP else SCALE_CLIP) - mean_z[i])
+            mean_z[i] = mz + weight * ((zi if zi < clip else clip) - mz)
         self._z = z_all
         self.width = width_all
         return keep

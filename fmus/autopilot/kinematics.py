@@ -67,6 +67,25 @@ class Kinematics:
             self.g * math.sin(self.g0), self.g * math.cos(self.g0), self.A_y, self.A_x, self.A_z,
             self.Cw_beta_wy, self.Cw_u_wx, self.Cw_al_wx, self.D_lat0, self.D_lon0, self.D_lon1)
         self.force_offset = tuple(map(float, force_offset))
+        self._check_structural_zeros()
+
+    def _check_structural_zeros(self) -> None:
+        """eta_and_velocity leaves out the products with coefficients the models' structure
+        makes exactly 0 (a third of its arithmetic): the position rows y', x', z' are the
+        kinematics of eqs 14, 32-33 (attitude, speed, sideslip and angle of attack only), and
+        the steady wind's D xi enters no Euler-angle, position or actuator row. Dropped, a 0
+        product changes no sum of finite values (s + 0 = s; the sums here start at +0.0 and are
+        never -0.0) except for the sign of an exact 0, and a non-finite state makes the
+        prediction non-finite anyway. A gains file with other structure is refused here, not
+        flown with a wrong eta."""
+        zero = {"A_y[3:]": self.A_y[3:], "A_x[3:]": self.A_x[3:], "A_z[3:]": self.A_z[3:],
+                "D_lat[0, 1, 5, 6][0]": [self.D_lat0[i] for i in (0, 1, 5, 6)],
+                "D9[0, 4:][0]": [self.D_lon0[0], *self.D_lon0[4:]],
+                "D9[0, 4:][1]": [self.D_lon1[0], *self.D_lon1[4:]]}
+        for name, vals in zero.items():
+            if any(v != 0.0 for v in vals):
+                raise ValueError(f"autopilot gains: {name} = {list(vals)}: the kinematics' eta assumes "
+                                 f"these model coefficients are 0 (a kinematic row without that term)")
 
     # ---- frames ----------------------------------------------------------------------
 
@@ -158,14 +177,14 @@ class Kinematics:
         xd = m10 * vbx + m20 * beta + m30 * vbz
         yd = m11 * vbx + m21 * beta + m31 * vbz
         zd = m12 * vbx + m22 * beta + m32 * vbz
-        a0, a1, a2, a3, a4, a5, a6 = A_y
-        eta_y = yd - (0.0 + a0 * phi + a1 * psi + a2 * beta + a3 * p + a4 * r + a5 * yp + a6 * dR)
-        a0, a1, a2, a3, a4, a5, a6, a7, a8 = A_x
-        eta_x = xd - (0.0 + a0 * thp + a1 * u + a2 * al + a3 * q + a4 * xp + a5 * zp + a6 * dT + a7 * dth
-                      + a8 * ds)
-        a0, a1, a2, a3, a4, a5, a6, a7, a8 = A_z
-        eta_z = zd - (0.0 + a0 * thp + a1 * u + a2 * al + a3 * q + a4 * xp + a5 * zp + a6 * dT + a7 * dth
-                      + a8 * ds)
+        # the linear position rows, their zero terms (p, r, y', dR; q, x', z' and the actuators)
+        # left out (_check_structural_zeros)
+        a0, a1, a2 = A_y[:3]
+        eta_y = yd - (0.0 + a0 * phi + a1 * psi + a2 * beta)
+        a0, a1, a2 = A_x[:3]
+        eta_x = xd - (0.0 + a0 * thp + a1 * u + a2 * al)
+        a0, a1, a2 = A_z[:3]
+        eta_z = zd - (0.0 + a0 * thp + a1 * u + a2 * al)
         # steady-wind projection at the estimated attitude (wind_stability())
         bx = m10 * wx + m11 * wy
         by = m20 * wx + m21 * wy
@@ -178,13 +197,10 @@ class Kinematics:
         eta_u -= c_u
         eta_al -= c_al
         eta_q -= c_q
-        eta_lat = [eta_phi + D0[0] * xi_b, eta_psi + D0[1] * xi_b, eta_beta + D0[2] * xi_b,
-                   D0[3] * xi_b, D0[4] * xi_b, eta_y + D0[5] * xi_b, D0[6] * xi_b]
-        eta_lon = [eta_th + E0[0] * xi_u + E1[0] * xi_a, eta_u + E0[1] * xi_u + E1[1] * xi_a,
-                   eta_al + E0[2] * xi_u + E1[2] * xi_a, eta_q + E0[3] * xi_u + E1[3] * xi_a,
-                   eta_x + E0[4] * xi_u + E1[4] * xi_a, eta_z + E0[5] * xi_u + E1[5] * xi_a,
-                   0.0 + E0[6] * xi_u + E1[6] * xi_a, 0.0 + E0[7] * xi_u + E1[7] * xi_a,
-                   0.0 + E0[8] * xi_u + E1[8] * xi_a]
+        # (D xi in the Euler-angle, position and actuator rows is 0: _check_structural_zeros)
+        eta_lat = [eta_phi, eta_psi, eta_beta + D0[2] * xi_b, D0[3] * xi_b, D0[4] * xi_b, eta_y, 0.0]
+        eta_lon = [eta_th, eta_u + E0[1] * xi_u + E1[1] * xi_a, eta_al + E0[2] * xi_u + E1[2] * xi_a,
+                   eta_q + E0[3] * xi_u + E1[3] * xi_a, eta_x, eta_z, 0.0, 0.0, 0.0]
         return eta_lat, eta_lon, (xi_b, 0.0, 0.0), (xi_u, xi_a, 0.0), (xd, yd, zd)
 
     def eta3d(self, eta_lon):
