@@ -144,7 +144,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "a17ef7d41beeb7d39ae60f261cb5714d4ce4e179f8ab567984d01b72495da5aa",
+    "autopilot": "4ecb4015588106887ad85229447d372e7be918ec76bcf4e96b52e352c5b6fe85",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import math
+import operator
 import os
 
 import numpy as np
@@ -52,6 +53,11 @@ _FLAG_OF = {"mls_range": "mls_range_valid", "mls_azimuth": "mls_azimuth_valid",
             "mls_elevation": "mls_elevation_valid", "radar_altitude": "radar_altitude_valid"}
 #: what Autopilot._read checks per input, in MEAS_NAMES order: (name, flag or None, lo, hi)
 _READ_PLAN = tuple((n, _FLAG_OF.get(n), *MEAS_LIMITS[n]) for n in MEAS_NAMES)
+#: _read's usual step: the inputs' values and their flags out of the mapping in one C call
+#: each, and the limits in MEAS_NAMES order
+_MEAS_VALUES = operator.itemgetter(*MEAS_NAMES)
+_FLAG_VALUES = operator.itemgetter(*_FLAG_OF.values())
+_READ_LIMITS = tuple(MEAS_LIMITS[n] for n in MEAS_NAMES)
 #: the filters' channels in the order of their measurement vectors (Autopilot._measurements)
 _LAT_MEAS = ("phi", "psi", "p_b", "r_b", "y", "fy")
 _LON_MEAS = ("theta", "q", "x", "z", "fx", "fz", "airspeed", "baro_h", "baro_sink", "radar")
@@ -363,14 +369,18 @@ class Autopilot:
 
     def _read(self, m) -> tuple[dict, dict]:
         """Values and per-input validity (finite and, where flagged, flag true)."""
-        # the usual step, every input good: the values alone, the validity in one C call
-        vals = {}
-        get = m.get
-        for n, flag, lo, hi in _READ_PLAN:
-            v = get(n, math.nan)
-            if type(v) is not float or not lo <= v <= hi or (flag is not None and not get(flag, True)):
+        # the usual step, every input there, a float within its limits and flagged valid: the
+        # values alone (a missing input or flag, which the FMU never has, takes _read_each too)
+        try:
+            values, flags = _MEAS_VALUES(m), _FLAG_VALUES(m)
+        except KeyError:
+            return self._read_each(m)
+        for v, (lo, hi) in zip(values, _READ_LIMITS):
+            if type(v) is not float or not lo <= v <= hi:
                 return self._read_each(m)
-            vals[n] = v
+        if not all(flags):
+            return self._read_each(m)
+        vals = dict(zip(MEAS_NAMES, values))
         self.last_valid.update(vals)
         return vals, _ALL_GOOD
 

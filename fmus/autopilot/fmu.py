@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import operator
 import os
 
 from steepland.runtime.errors import ModelInputError
@@ -26,6 +27,10 @@ from .interface import (
 _REAL_OUTPUTS = tuple(n for n, _, _ in COMMAND_OUTPUTS + ESTIMATE_OUTPUTS)
 _INTEGER_OUTPUTS = tuple(n for n, _ in INTEGER_OUTPUTS)
 _BOOLEAN_OUTPUTS = tuple(n for n, _ in BOOLEAN_OUTPUTS)
+#: each kind's values out of the core's output dict in one C call (a tuple, in that order)
+_real_values = operator.itemgetter(*_REAL_OUTPUTS)
+_integer_values = operator.itemgetter(*_INTEGER_OUTPUTS)
+_boolean_values = operator.itemgetter(*_BOOLEAN_OUTPUTS)
 
 
 class AutopilotFMU(Fmi2Slave):
@@ -107,9 +112,9 @@ class AutopilotFMU(Fmi2Slave):
             return
         # one dict update per kind, every step (52 outputs); a value that is not finite is
         # published as 0
-        real = [out[n] for n in _REAL_OUTPUTS]
+        real = _real_values(out)
         if not all(map(math.isfinite, real)):
             real = [v if math.isfinite(v) else 0.0 for v in real]
         d.update(zip(_REAL_OUTPUTS, real))
-        d.update(zip(_INTEGER_OUTPUTS, [int(out[n]) for n in _INTEGER_OUTPUTS]))
-        d.update(zip(_BOOLEAN_OUTPUTS, [bool(out[n]) for n in _BOOLEAN_OUTPUTS]))
+        d.update(zip(_INTEGER_OUTPUTS, map(int, _integer_values(out))))
+        d.update(zip(_BOOLEAN_OUTPUTS, map(bool, _boolean_values(out))))
