@@ -149,7 +149,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "185b168f882517642c8b6091fd57de2eeaa73f54690ac9baf692ddd5adf39061",
+    "autopilot": "d9f7a8090ede8edd9754982af62fa53ce8bf79c588ef232ece4a270e61b9d86a",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }
