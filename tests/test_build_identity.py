@@ -126,6 +126,10 @@ of 393.7 m.
 The autopilot's again for a review: the parallel-heading test of the localizer's arming
 logic from one guidance function (guidance.parallel_heading) instead of a second inline copy:
 the outputs bit-identical, the touchdown unchanged.
+The autopilot's for issue 11 item 4 (branch `s21-longland`, docs/autopilot.md 8.8): the
+final segment's long-landing protection (thrust to idle, a steeper ramp, a nose-down share once
+the predicted touchdown passes 480 m past the GPIP); the default landing does not trigger it
+and its touchdown is unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -144,7 +148,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "a17ef7d41beeb7d39ae60f261cb5714d4ce4e179f8ab567984d01b72495da5aa",
+    "autopilot": "8e879dac02044d6e5b034e95703c91720508f51cbc2e2615ddbc6c990f108328",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }

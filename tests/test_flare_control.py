@@ -170,3 +170,49 @@ def test_flare_path_ends_on_the_sink_rate_at_the_scheduled_speed():
         assert f.slope(f.x_1) == pytest.approx(-ap.params["touchdown_sink_rate"] / ap.v_app, rel=1e-12)
         assert f.height(aim) - f.gear_offset == pytest.approx(0.0, abs=1e-9)
     assert heavy.flare.x_1 > design.flare.x_1         # a shallower end slope: a longer path
+
+
+def test_long_landing_protection_latches_on_the_predicted_touchdown_point():
+    """The protection watches the touchdown point predicted from the estimated gear height,
+    sink rate (at least its minimum) and ground speed below its gear height, and latches
+    when that point passes its limit: the nominal hand-over (the gear 0.63 m up at x_1 =
+    320 m, 0.64 m/s at 62 m/s: 381 m) does not, a float 1.5 m up does; below the window's
+    lower gear height (above the path's 0.63 m end) it does not watch (docs/autopilot.md
+    sec. 8.8)."""
+    c = _control()
+    assert 0.0 < c.long_x < 518.2 and 0.0 < c.long_gear_height < c.retard_height
+    assert c.update_long_protection(320.0, 0.63, 0.64, 62.0) is False
+    assert c.update_long_protection(200.0, c.long_gear_height + 1.0, 0.0, 62.0) is False   # above it
+    assert c.update_long_protection(-100.0, 0.0, 0.0, 62.0) is False                        # on the ground
+    assert 0.63 < c.long_gear_height_min < 1.5
+    assert c.update_long_protection(300.0, 0.63, 0.0, 62.0) is False     # below the window (engines too slow)
+    assert c.long_elevator(3.0, 2.0, 0.0) == 0.0                                            # not latched
+    # 1.5 m up at 250 m, sinking 0.3 m/s at 62 m/s: 560 m predicted
+    assert c.update_long_protection(250.0, 1.5, 0.3, 62.0) is True
+    assert c.update_long_protection(320.0, 0.63, 0.64, 62.0) is True                        # latched
+    off = FlareControl({**load_gains()["guidance"], "flare_long_protect_x": 0.0}, 0.1)
+    assert off.update_long_protection(250.0, 1.5, 0.0, 62.0) is False
+
+
+def test_long_landing_protection_cuts_the_thrust_and_pushes_the_nose_down():
+    """Once latched: the lever runs to idle (past the speed hold and its ceiling), the final
+    segment may sink faster, and the elevator gets a nose-down share for the height above
+    the command and the sink rate below the command's, never nose-up, at most its maximum."""
+    c = _control()
+    c.update_retard(0.0)
+    floor = -c.retard_drop / 61.73
+    c.speed_reference(0.0, floor - 1.0 / 61.73, 61.73)                   # at the floor, slow
+    assert c.throttle_rate(0.0, math.radians(20.0)) == 0.0               # held at the pull-up's lever
+    assert c.hold_top == pytest.approx(math.radians(20.0))
+    v_before = c.final_sink_rate(0.64, 3.0, 400.0, 55.0)
+    assert v_before == pytest.approx(c.final_sink_max)
+    assert c.update_long_protection(250.0, 3.0, 0.2, 55.0)
+    assert c.throttle_rate(0.0, math.radians(20.0)) == pytest.approx(-c.retard_rate)    # to idle
+    assert c.throttle_rate(0.0, c.long_lever) <= 0.0 + 1e-12                           # no more
+    assert c.long_sink_max > c.final_sink_max
+    assert c.final_sink_rate(0.64, 3.0, 400.0, 55.0) == pytest.approx(min(3.0 * 55.0 / 40.0, c.long_sink_max))
+    de = c.long_elevator(1.0, 1.0, 0.5)
+    assert de == pytest.approx(c.long_k_h * 1.0 + c.long_k_v * 0.5)
+    assert c.long_elevator(-2.0, 0.5, 1.2) == 0.0                        # below and sinking: none
+    assert c.long_elevator(3.0, 2.0, c.long_sink_max) == 0.0             # sinking at the maximum: none
+    assert c.long_elevator(10.0, 2.0, 0.0) == pytest.approx(c.long_elevator_max)

@@ -257,6 +257,7 @@ class Autopilot:
         self.t_flare = math.nan
         self.flare_shift = 0.0             # m: flare path moved along x when engaged late
         self.t_final = math.nan
+        self.long_elevator = 0.0           # rad: the long-landing protection's nose-down elevator
         self.psi_crab = 0.0
         self.psi_hold = math.nan           # heading held while the localizer is armed
         self.t_init = math.nan             # when the filters started
@@ -721,7 +722,17 @@ class Autopilot:
             # a sink-rate command from where the aircraft is
             self._start_final(t, e)
         if self.vert_mode in (gd.VERT_FLARE, gd.VERT_FINAL):
-            if e["h"] - self.kin.gear_offset(e["phi"], e["theta"]) <= 0.0:
+            gear = e["h"] - self.kin.gear_offset(e["phi"], e["theta"])
+            # the long-landing protection watches the final segment only: on the flare path
+            # the sink rate falls with the path's own curvature, and a prediction from it
+            # fired in a third of Table 2's landings (docs/autopilot.md 8.8)
+            if self.vert_mode == gd.VERT_FINAL and not self.flare_ctl.long_protect and \
+                    self.flare_ctl.update_long_protection(e["x"] - self.flare_shift, gear, e["vz"], e["vx"]):
+                self.notes.append(f"t = {t:.2f} s: long-landing protection at x {e['x']:.1f} m, gear "
+                                  f"{gear:.2f} m, sink {e['vz']:.2f} m/s, ground speed {e['vx']:.1f} m/s")
+                # its ramp again from here, at the protection's steeper sink rate
+                self._start_final(t, e)
+            if gear <= 0.0:
                 if self.vert_mode == gd.VERT_FLARE:
                     # estimated on the ground before the flare path ended: the sink-rate
                     # command of the final segment starts here (not from a NaN time)
@@ -902,6 +913,7 @@ class Autopilot:
             gear = e["h"] - self.kin.gear_offset(e["phi"], e["theta"])
             h_d = self.flare_ctl.height_command(e["h"], h_d, gear)
             retard = self.flare_ctl.update_retard(gear)
+            self.long_elevator = self.flare_ctl.long_elevator(e["h"] - h_d, -hdot_d, e["vz"])
         self.h_cmd = h_d
         z5 = (-h_d + self.tan_g0 * x) / U0
         z5dot = (-hdot_d + self.tan_g0 * xdot) / U0                         # eq 121
@@ -973,6 +985,7 @@ class Autopilot:
         u = self._feedback("lon", x3 - xt, z - xt, Xo[9:15], zeta, eta)
         if self.vert_mode >= gd.VERT_FLARE:
             u = u + self.flare_ctl.gust_command(self.dHw_lon, Xo[9:15])
+            u[0] += self.long_elevator
             u[2] = self.flare_ctl.throttle_rate(float(u[2]), self.ac["throttle_design"] + float(Xo[7]) - self.ac["throttle_min"])
         return u
 

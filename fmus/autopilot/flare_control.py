@@ -34,7 +34,15 @@ steepland/data/autopilot_design.toml [guidance]:
   between the paper's touchdown sink rate and `flare_final_sink_rate_max`: an aircraft
   that lagged the flare path in a strong head wind handed over 2-5 m high and floated at
   the paper's 0.64 m/s and idle thrust until the pitch passed the tail-strike attitude
-  (docs/autopilot.md sec. 8.3).
+  (docs/autopilot.md sec. 8.3);
+* a long-landing protection: below `flare_long_protect_gear_height` the touchdown point
+  is predicted from the estimated gear height, sink rate and ground speed; once it passes
+  `flare_long_protect_x` the lever runs to idle past the speed hold, the final segment may
+  sink at up to `flare_long_protect_sink_rate_max`, and the elevator gets a bounded
+  nose-down share for the height above the command and the sink rate below the
+  command's: at the capped approach speed heavy aircraft floated on the speed hold's
+  60-80 kN, and the law alone answered a ramp metres below the aircraft with a degree or
+  two of elevator (docs/autopilot.md sec. 8.8).
 
 A constant of 0 switches its addition off.
 """
@@ -66,6 +74,20 @@ class FlareControl:
         self.final_sink_max = float(guidance.get("flare_final_sink_rate_max", 0.0))
         self.final_restart = bool(guidance.get("flare_final_integral_restart", 0.0))
         self.final_target_x = float(guidance.get("flare_final_target_x", guidance.get("flare_aim_x", 0.0)))
+        # the long-landing protection: the predicted touchdown point past which the thrust goes
+        # (0: off), below which gear height it is watched, the least sink rate of the prediction
+        # and the lever above idle left to the speed hold once it acts
+        self.long_x = float(guidance.get("flare_long_protect_x", 0.0))
+        self.long_gear_height = float(guidance.get("flare_long_protect_gear_height", 0.0))
+        self.long_gear_height_min = float(guidance.get("flare_long_protect_gear_height_min", 0.0))
+        self.long_sink_min = float(guidance.get("flare_long_protect_sink_min", 0.1))
+        self.long_lever = math.radians(float(guidance.get("flare_long_protect_lever_deg", 0.0)))
+        self.long_sink_max = float(guidance.get("flare_long_protect_sink_rate_max", self.final_sink_max))
+        # nose-down elevator once protected: rad per m above the height command and per m/s of
+        # sink below the command's, at most long_elevator_max (rad)
+        self.long_k_h = math.radians(float(guidance.get("flare_long_protect_elevator_deg_per_m", 0.0)))
+        self.long_k_v = math.radians(float(guidance.get("flare_long_protect_elevator_deg_per_mps", 0.0)))
+        self.long_elevator_max = math.radians(float(guidance.get("flare_long_protect_elevator_max_deg", 0.0)))
         self.reset()
 
     def reset(self) -> None:
@@ -79,6 +101,7 @@ class FlareControl:
         self.h_ramp = math.nan     # m: the final segment's height command at t_ramp
         self.t_ramp = math.nan
         self.v_final = math.nan    # m/s: the final segment's constant sink-rate command
+        self.long_protect = False  # the predicted touchdown passed flare_long_protect_x (latched)
 
     def start_final(self, t: float, h: float, v_final: float) -> None:
         """The final segment's ramp starts at the estimated height h and descends at the
@@ -101,11 +124,12 @@ class FlareControl:
         lagged the flare path by metres is brought down before the target instead of
         floating along the runway at v_td."""
         to_target = self.final_target_x - x
-        if self.final_sink_max <= v_td:
+        v_max = self.long_sink_max if self.long_protect else self.final_sink_max
+        if v_max <= v_td:
             return v_td
         if to_target <= 0.0 or ground_speed <= 1.0:
-            return self.final_sink_max
-        return min(max(v_td, gear_height * ground_speed / to_target), self.final_sink_max)
+            return v_max
+        return min(max(v_td, gear_height * ground_speed / to_target), v_max)
 
     def final_height(self, t: float) -> float:
         """The final segment's height command at t: the ramp at the sink rate v_final."""
@@ -128,6 +152,27 @@ class FlareControl:
         if self.retard_rate > 0.0 and gear_height <= self.retard_height:
             self.retard = True
         return self.retard
+
+    def update_long_protection(self, x: float, gear_height: float, sink_rate: float, ground_speed: float) -> bool:
+        """Latches once the touchdown point predicted from the estimated gear height, sink
+        rate (at least long_sink_min) and ground speed, x + V_g h / max(sink, min), passes
+        flare_long_protect_x with the gear between flare_long_protect_gear_height_min and
+        flare_long_protect_gear_height."""
+        if self.long_x > 0.0 and not self.long_protect and \
+                self.long_gear_height_min < gear_height <= self.long_gear_height:
+            t_go = gear_height / max(sink_rate, self.long_sink_min)
+            self.long_protect = x + ground_speed * t_go > self.long_x
+        return self.long_protect
+
+    def long_elevator(self, height_error: float, sink_command: float, sink_rate: float) -> float:
+        """The protection's nose-down elevator (rad, >= 0): height_error m above the height
+        command, sink_rate m/s against the command's sink_command; 0 until it latches and
+        once the aircraft sinks at the protection's sink-rate maximum (in MIL turbulence the
+        push on an aircraft already sinking 2-3 m/s made hard, nose-first touchdowns)."""
+        if not self.long_protect or sink_rate >= self.long_sink_max:
+            return 0.0
+        de = self.long_k_h * height_error + self.long_k_v * (sink_command - sink_rate)
+        return min(max(de, 0.0), self.long_elevator_max)
 
     def speed_reference(self, u_ref: float, u: float, U0: float) -> float:
         """The airspeed reference (u' of the law) once retarded: the estimated speed, so
@@ -153,6 +198,8 @@ class FlareControl:
         if higher; the actuator limits stop it at idle."""
         if not self.retard:
             return law_rate
+        if self.long_protect and lever_above_idle > self.long_lever:
+            return -self.retard_rate
         if not self.speed_floor:
             return -self.retard_rate
         if self.hold_gain <= 0.0:
@@ -166,7 +213,8 @@ class FlareControl:
             self.hold_top = max(self.hold_max, lever_above_idle)
         de = 0.0 if math.isnan(prev) else (e - prev) / self.T
         rate = self.hold_gain * de + self.hold_int_gain * e
-        return min(rate, (self.hold_top - lever_above_idle) / self.T)
+        top = min(self.hold_top, self.long_lever) if self.long_protect else self.hold_top
+        return min(rate, (top - lever_above_idle) / self.T)
 
     def gust_command(self, dHw, W):
         """The flare's extra command from the gust feed-forward: gust_ff x (Hw_optimal -

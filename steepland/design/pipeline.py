@@ -56,6 +56,13 @@ GAINS_FILE = "autopilot_gains.json"
 GAINS_PATH = HERE.parents[1] / "fmus" / "autopilot" / GAINS_FILE
 FORMAT = "steepland-autopilot-gains/1"
 
+#: the flare's long-landing protection (fmus/autopilot/flare_control.py, docs/autopilot.md 8.8)
+LONG_PROTECTION_KEYS = ("flare_long_protect_x", "flare_long_protect_gear_height", "flare_long_protect_gear_height_min",
+                        "flare_long_protect_sink_min",
+                        "flare_long_protect_lever_deg", "flare_long_protect_sink_rate_max",
+                        "flare_long_protect_elevator_deg_per_m", "flare_long_protect_elevator_deg_per_mps",
+                        "flare_long_protect_elevator_max_deg")
+
 
 @dataclass
 class Design:
@@ -223,7 +230,8 @@ def gains_dict(design: Design) -> dict:
                                          "flare_retard_speed_drop", "flare_integral_gear_height",
                                          "flare_final_sink_rate_max", "flare_final_target_x",
                                          "flare_final_integral_restart", "flare_speed_hold_gain_deg_per_mps",
-                                         "flare_speed_hold_time_constant_s", "flare_speed_hold_max_deg") if k in gd},
+                                         "flare_speed_hold_time_constant_s", "flare_speed_hold_max_deg",
+                                         *LONG_PROTECTION_KEYS) if k in gd},
             "flare_touchdown_pitch_rise": float(gd["flare_touchdown_pitch_rise"]),
             "decrab_tau": float(gd["decrab_tau"]), "decrab_easy_on": float(gd["decrab_easy_on"]),
             "bank_limit": math.radians(float(gd["bank_limit_deg"])),
