@@ -131,6 +131,10 @@ docs/autopilot.md 7.8): the MLS elevation bias estimated against the baro and ta
 measured elevation (a new Boolean parameter and a new output), and the glideslope capture
 path's time constant 0.65 of the exponential the aircraft is on at capture (floor 3 s): seed 1
 lands 392.5 m past the GPIP at 0.605 m/s instead of 394.5 m at 0.611 m/s.
+The autopilot's for issue 11 item 4 (branch `s21-longland`, docs/autopilot.md 8.8): the
+final segment's long-landing protection (thrust to idle, a steeper ramp, a nose-down share once
+the predicted touchdown passes 480 m past the GPIP); the default landing does not trigger it
+and its touchdown is unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
