@@ -153,7 +153,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "d9f7a8090ede8edd9754982af62fa53ce8bf79c588ef232ece4a270e61b9d86a",
+    "autopilot": "20caee6731d503574eec3326e1bda029ece3639cc964a5f6df2fbaa59c619be7",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }
