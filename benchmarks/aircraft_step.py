@@ -48,8 +48,11 @@ from steepland_aircraft.interface import INPUTS
 from steepland_aircraft.model import Air, Commands
 from steepland_aircraft.trim import trim
 
-GAMMA6 = math.radians(-6.0)
-START = {"x0_rwy": -3000.0, "height0": 300.0, "airspeed0": 61.73, "gamma0": GAMMA6}
+# the design point (airspeed, glideslope) of the data file both the in-process rows and the
+# built FMU use: the default one, the B-737's (61.73 m/s on -6 deg)
+_DESIGN = load()
+V0, GAMMA0 = _DESIGN["design_airspeed_mps"], _DESIGN["design_gamma_rad"]
+START = {"x0_rwy": -3000.0, "height0": 300.0, "airspeed0": V0, "gamma0": GAMMA0}
 # in ground effect (AERORP below 31.75 m); the rows that start here put the state back every
 # 10 steps (3 m of descent), so that the aircraft neither lands nor leaves ground effect
 START_LOW = {**START, "x0_rwy": -240.0, "height0": 25.0}
@@ -113,8 +116,8 @@ def in_process_cases(calls: int, pkg: str = "steepland_aircraft"):
     ac = Aircraft(Airframe(data, *extra))
     # both packages start from the same states: today's free-air trims at 300 m and at 8 m
     # (as Python floats, as Vehicle keeps them: numpy scalars would double the cost)
-    s0 = [float(x) for x in trim(Aircraft(Airframe(data)), 61.73, GAMMA6, 0.0, (-3000.0, 0.0, -300.0)).state]
-    s_low = [float(x) for x in trim(Aircraft(Airframe(data)), 61.73, GAMMA6, 0.0, (-80.0, 0.0, -8.0)).state]
+    s0 = [float(x) for x in trim(Aircraft(Airframe(data)), V0, GAMMA0, 0.0, (-3000.0, 0.0, -300.0)).state]
+    s_low = [float(x) for x in trim(Aircraft(Airframe(data)), V0, GAMMA0, 0.0, (-80.0, 0.0, -8.0)).state]
     cases = []
 
     def derivs(_):

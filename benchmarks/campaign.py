@@ -9,8 +9,9 @@ Each setting gets its own LocalCluster (one thread per worker process), is warme
 with one run per worker (imports, the .ssp extracted and the Master opened on every
 worker), and then flies `--runs` landings of the same campaign; landings per minute are
 landings / wall time of that second part. Scaling efficiency = (rate with n workers) /
-(n x rate with 1 worker). By default the landings are hands-off 6 degree descents from
-`--height` metres in dispersed wind and turbulence, through every component the archive
+(n x rate with 1 worker). By default the landings are hands-off descents from
+`--height` metres on the glideslope and at the airspeed of the archive's aircraft data (the
+B-737's: 6 deg, 61.73 m/s) in dispersed wind and turbulence, through every component the archive
 has (the autopilot too, if it is there); `--campaign` measures a campaign file instead
 (e.g. campaigns/paper.toml: full approaches from the 30 deg intercept). The same
 efficiency of bare Python processes (no Dask, no FMUs) is printed as the machine's own
@@ -56,15 +57,18 @@ from pathlib import Path
 from steepland.campaign.runner import CLUSTER_CONFIG, QUIET_DIAGNOSTICS, Campaign, chunk_size
 from steepland.campaign.spec import from_dict, load
 from steepland.campaign.store import read_runs
+from steepland.glideslope import design_point
 
 
-def descent_spec(runs: int, height: float):
-    gamma = math.radians(-6.0)
+def descent_spec(runs: int, height: float, ssp: Path):
+    """Hands-off descents on the glideslope of the archive's aircraft data, at its design airspeed."""
+    airspeed, gamma = design_point(ssp)
+    sink = airspeed * math.sin(-gamma)
     return from_dict({
-        "campaign": {"name": "bench", "seed": 3, "runs": runs, "stop_time": 4.0 * height / 6.45 + 20.0},
+        "campaign": {"name": "bench", "seed": 3, "runs": runs, "stop_time": 4.0 * height / sink + 20.0},
         "parameters": {"aircraft.height0": height, "aircraft.x0_rwy": -height / math.tan(-gamma),
                        "aircraft.y0_rwy": 0.0, "aircraft.psi0": 0.0, "aircraft.gamma0": gamma,
-                       "aircraft.airspeed0": 61.73, "wind.shear_profile": 0},
+                       "aircraft.airspeed0": airspeed, "wind.shear_profile": 0},
         "dispersions": {"wind.turbulence_level": {"dist": "choice", "values": [1, 2]},
                         "steady_wind.head": {"dist": "normal", "sigma": 5.0, "unit": "kt"},
                         "steady_wind.cross": {"dist": "normal", "sigma": 5.0, "unit": "kt"}}})
@@ -235,7 +239,7 @@ def main() -> None:
     ssp = Path(args.ssp)
 
     def factory(runs):
-        spec = load(args.campaign) if args.campaign else descent_spec(runs, args.height)
+        spec = load(args.campaign) if args.campaign else descent_spec(runs, args.height, ssp)
         spec.runs = runs
         return spec
 
@@ -245,7 +249,9 @@ def main() -> None:
         print(json.dumps(dict(r, package=str(Path(steepland.__file__).parents[1]))))
         return
 
-    what = args.campaign or f"hands-off 6 deg descents from {args.height:g} m"
+    airspeed, gamma = design_point(ssp)
+    what = args.campaign or (f"hands-off descents from {args.height:g} m, {airspeed:.2f} m/s on "
+                             f"{math.degrees(-gamma):.3g} deg (the aircraft data's design point)")
     print(f"campaign throughput on {os.cpu_count()} cores: {what}, {args.runs} timed runs per setting, {ssp}")
     print("load average before (other processes compete for the cores): "
           + ", ".join(f"{v:.2f}" for v in os.getloadavg()))

@@ -66,3 +66,41 @@ def check_flyable(source, gains: dict) -> None:
         gs = glideslope_angle(gains)
         raise ValueError(f"{source}: key 'meta.design_gamma_rad': value {-gs!r} rad ({math.degrees(gs):.3g} deg "
                          f"glideslope): the autopilot cannot fly it with its default parameters: {exc}") from None
+
+
+#: where an aircraft FMU ships its data file, and where a system archive ships the aircraft FMU
+_FMU_DATA = "resources/data/"
+_SSP_AIRCRAFT = "resources/steepland_aircraft.fmu"
+
+
+def design_point(archive) -> tuple[float, float]:
+    """(design airspeed m/s, design flight-path angle gamma0 rad, negative) of the aircraft data
+    an aircraft FMU ships in resources/data/, or of the aircraft FMU a system archive (.ssp)
+    ships: the trim a hands-off descent of that aircraft starts from. ValueError naming the
+    file if there is no data file or its meta table is not valid."""
+    import io
+    import tomllib
+    import zipfile
+
+    from .runtime.aircraft_data import _meta
+    path = Path(archive)
+    try:
+        with zipfile.ZipFile(path) as z:
+            names = set(z.namelist())
+            if _SSP_AIRCRAFT in names:    # a system: its aircraft FMU, read in memory
+                inner, where = zipfile.ZipFile(io.BytesIO(z.read(_SSP_AIRCRAFT))), f"{path}!/{_SSP_AIRCRAFT}"
+                names = set(inner.namelist())
+            else:
+                inner, where = z, str(path)
+            data = sorted(n for n in names if n.startswith(_FMU_DATA) and n.endswith(".toml"))
+            if len(data) != 1:
+                raise ValueError(f"{where}: expected one aircraft data file in {_FMU_DATA}, found {data}")
+            source = Path(f"{where}!/{data[0]}")
+            try:
+                doc = tomllib.loads(inner.read(data[0]).decode())
+            except tomllib.TOMLDecodeError as e:
+                raise ValueError(f"{source}: not valid TOML: {e}") from None
+    except (FileNotFoundError, zipfile.BadZipFile) as e:
+        raise ValueError(f"{path}: not an aircraft FMU or system archive: {e}") from None
+    meta = _meta(source, doc)
+    return float(meta["design_airspeed_mps"]), check_design_gamma(source, meta["design_gamma_rad"])

@@ -106,3 +106,34 @@ def test_a_path_too_shallow_for_the_default_flare_is_not_built(tmp_path):
         build_aircraft(str(path), tmp_path / "build")
     assert str(path) in str(exc.value)
     assert not (tmp_path / "build").exists()
+
+
+def test_hands_off_and_the_benchmarks_start_from_the_fmus_own_design_point(tmp_path, built_fmu):
+    """steepland hands-off (and benchmarks/campaign.py) take the airspeed and glideslope of
+    the aircraft data the FMU or the archive ships: the B-737's 6 deg, the MD-11's 5.3 deg."""
+    import zipfile
+
+    from steepland.commands.hands_off import fly_hands_off
+    from steepland.fmi.builder import FMUS, build_fmu
+    from steepland.glideslope import design_point
+    assert design_point(built_fmu("aircraft")) == (61.73, math.radians(-6.0))
+    path = aircraft_data.resolve("md11")
+    md11 = build_fmu(FMUS["aircraft"], tmp_path, data={path.name: path.read_bytes()})
+    d = aircraft_data.load(path)
+    assert design_point(md11) == (d["design_airspeed_mps"], d["design_gamma_rad"])
+    res = fly_hands_off(str(md11), 20.0)
+    assert np.max(np.abs(res["airspeed_true"] - d["design_airspeed_mps"])) < 1e-6
+    assert np.max(np.abs(res["flight_path_angle"] - d["design_gamma_rad"])) < 1e-9
+    assert res["trim_residual"][0] < 1e-9
+    # an archive holding the FMU (as a .ssp does) gives the same; bad files are named
+    ssp = tmp_path / "system.ssp"
+    with zipfile.ZipFile(ssp, "w") as z:
+        z.write(md11, "resources/steepland_aircraft.fmu")
+    assert design_point(ssp) == design_point(md11)
+    with pytest.raises(ValueError, match="not an aircraft FMU or system archive"):
+        design_point(tmp_path / "missing.fmu")
+    empty = tmp_path / "empty.fmu"
+    with zipfile.ZipFile(empty, "w") as z:
+        z.writestr("modelDescription.xml", "")
+    with pytest.raises(ValueError, match=r"empty\.fmu: expected one aircraft data file in resources/data/"):
+        design_point(empty)

@@ -194,7 +194,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("hands-off", help="fly the trimmed aircraft FMU hands-off and print a summary")
     p.add_argument("--duration", type=float, default=60.0, help="seconds to fly")
-    p.add_argument("--build-dir", default="build", help="where the FMUs are (built if missing)")
+    p.add_argument("--build-dir", default="build",
+                   help="where the aircraft FMU is (the B-737's is built if missing; build/md11: the MD-11's)")
     p.set_defaults(func=_cmd_hands_off)
 
     p = sub.add_parser("fly", help="fly one landing, print the touchdown, plot it")

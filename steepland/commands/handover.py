@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shutil
 from pathlib import Path
 
@@ -155,6 +156,29 @@ def start_parameters(gains: dict) -> dict:
     return out
 
 
+#: a link of the package README into the source tree, [text](target) (an #anchor stays)
+_LINK_OUT = re.compile(r"\[([^\]]+)\]\((?!#)[^)]*\)")
+
+
+def kit_readme(gains: dict, aircraft: str | None) -> str:
+    """The autopilot package's README as the kit's documentation/README.md: its links into the
+    source tree, which the kit does not have, as plain text; for another aircraft than the
+    B-737 (aircraft: its name), a first paragraph saying which design the FMU carries, since
+    the README describes the B-737's and the interface's start values are the B-737's."""
+    text = (Path(gd.__file__).resolve().parent / "README.md").read_text()
+    text = _LINK_OUT.sub(r"\1 (in the steepland source tree, not part of this kit)", text)
+    if aircraft is None:
+        return text
+    from ..glideslope import glideslope_angle
+    d, gs = gains["design"], glideslope_angle(gains)
+    title, _, rest = text.partition("\n")
+    return (f"{title}\n\n**This FMU carries the {aircraft} design**: gains for {d['U0']:.2f} m/s on a "
+            f"{math.degrees(gs):.3g} deg glideslope (handover.md, \"Design point and trim\"). The text below "
+            f"describes the law as designed for the paper's B-737 on 6 deg; the start values in its tables "
+            f"are the FMU interface's, the same for every design: set `glideslope_angle` = {gs!r} rad "
+            f"({math.degrees(gs):.3g} deg), as start.json does.\n{rest}")
+
+
 def handover(dest, aircraft: str = "b737") -> list[Path]:
     """Write the kit into dest; return the files written."""
     from fmpy import read_model_description
@@ -169,7 +193,9 @@ def handover(dest, aircraft: str = "b737") -> list[Path]:
     data = {GAINS_FILE: text.encode()}
     fmu = build_fmu(FMUS["autopilot"], dest, data=data)        # its model description, for the table
     doc = handover_markdown(gains, read_model_description(str(fmu)), name)
-    fmu = build_fmu(FMUS["autopilot"], dest, data=data, documentation={"handover.md": doc.encode()})
+    readme = kit_readme(gains, None if path.resolve() == aircraft_data.DEFAULT_PATH.resolve() else name)
+    fmu = build_fmu(FMUS["autopilot"], dest, data=data,
+                    documentation={"handover.md": doc.encode(), "README.md": readme.encode()})
     written = [fmu, build_fmu(FMUS["mls_sensors"], dest)]
     if path.resolve() == aircraft_data.DEFAULT_PATH.resolve():
         for f in CROSS_CHECK:

@@ -9,11 +9,14 @@ import numpy as np
 from fmpy import simulate_fmu
 
 from ..fmi.builder import FMUS, build_fmu
+from ..glideslope import design_point
 
 
 def fly_hands_off(fmu: str, duration: float = 60.0, start_values: dict | None = None):
-    """Simulate the aircraft FMU from its -6 degree trim with fixed controls, still air."""
-    start = {"x0_rwy": -4500.0, "height0": 450.0, "airspeed0": 61.73, "gamma0": math.radians(-6.0)}
+    """Simulate the aircraft FMU from its trim at its data's design point (airspeed and
+    glideslope: the B-737's 61.73 m/s on -6 deg) with fixed controls, still air."""
+    airspeed, gamma = design_point(fmu)
+    start = {"x0_rwy": -4500.0, "height0": 450.0, "airspeed0": airspeed, "gamma0": gamma}
     start.update(start_values or {})
     return simulate_fmu(fmu, stop_time=duration, output_interval=0.05, start_values=start,
                         output=["x_rwy", "y_rwy", "height_cg", "airspeed_true", "flight_path_angle",
@@ -31,7 +34,9 @@ def main(args) -> int:
     t = res["time"]
     v = res["airspeed_true"]
     g = np.degrees(res["flight_path_angle"])
-    print(f"steepland hands-off: {fmu}, {t[-1]:.1f} s at 20 Hz through fmpy, still air, controls fixed")
+    airspeed, gamma = design_point(fmu)
+    print(f"steepland hands-off: {fmu}, {t[-1]:.1f} s at 20 Hz through fmpy, still air, controls fixed, "
+          f"from the trim at its data's design point ({airspeed:.2f} m/s on {math.degrees(gamma):.3g} deg)")
     print(f"  trim residual            {res['trim_residual'][0]:.2e} (max |state derivative|, SI)")
     print(f"  trim alpha / theta       {math.degrees(res['alpha'][0]):.3f} / "
           f"{math.degrees(res['theta'][0]):.3f} deg")
