@@ -144,20 +144,20 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "a17ef7d41beeb7d39ae60f261cb5714d4ce4e179f8ab567984d01b72495da5aa",
+    "autopilot": "d0e4f1b572c9b75e6fec13f0cfd10fa8c266a0dc99fe16b204bf92654c7448a2",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.31550791973432,
-    "x_rwy": 394.5433096222618,
-    "y_rwy": 0.2315564587157569,
-    "sink_rate": 0.6106128753873694,
-    "theta": 0.10448877738842069,
-    "phi": 0.034786115864770435,
-    "psi": 0.007424180821092691,
+    "time": 110.34636153968384,
+    "x_rwy": 395.4660359615921,
+    "y_rwy": 0.21846865747658048,
+    "sink_rate": 0.675481843092439,
+    "theta": 0.10699737424570696,
+    "phi": 0.03470875754462388,
+    "psi": 0.007400076133065061,
 }
 
 

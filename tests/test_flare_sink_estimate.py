@@ -38,7 +38,12 @@ from steepland_autopilot.autopilot import load_gains  # noqa: E402
 
 @pytest.fixture(scope="module")
 def gains():
-    return load_gains()
+    """The design file's gains with the paper's filter: without the ground-effect model of
+    docs/autopilot.md sec. 8.7 (the gains file's `ground_effect` block), whose consistency
+    with the aircraft is the last test's."""
+    g = copy.deepcopy(load_gains())
+    g.pop("ground_effect")
+    return g
 
 
 @pytest.fixture(scope="module")
@@ -48,6 +53,7 @@ def gains_without_option():
     cfg, _ = load_config()
     cfg = copy.deepcopy(cfg)
     del cfg["longitudinal"]["filter"]["measurement"]["baro_sink_flare_sink_rate_mps"]
+    cfg["longitudinal"]["filter"]["ground_effect_scale"] = 0.0
     return json.loads(dumps(gains_dict(run_design(cfg))))
 
 
@@ -110,3 +116,13 @@ def test_flare_set_option_weights_the_baro_sink_rate_at_its_flare_noise():
     bad["longitudinal"]["filter"]["measurement"]["baro_sink_flare_sink_rate_mps"] = -1.0
     with pytest.raises(ValueError, match="baro_sink_flare_sink_rate_mps = -1.0"):
         flare_sigma_factors(bad, dp)
+
+
+def test_with_the_ground_effect_model_the_flare_set_matches_the_truth_in_ground_effect():
+    """The design file's filter predicts the ground effect (docs/autopilot.md sec. 8.7): with
+    the aircraft's nominal ground effect and every sensor error off, its flare-set estimates
+    match the truth as the paper's filter's do without ground effect (measured: sink +0.0008
+    m/s, height +0.003 m; the paper's filter in ground effect, first test above: -0.023 m)."""
+    e = _error(load_gains(), 1.0)
+    assert abs(e["sink"]) < 0.005 and e["sink_max"] < 0.005, e
+    assert abs(e["height"]) < 0.02 and e["height_max"] < 0.04, e

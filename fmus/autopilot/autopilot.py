@@ -25,6 +25,7 @@ from . import guidance as gd
 from .approach_speed import approach_speed, trim_offset
 from .filters import AxisFilter
 from .flare_control import FlareControl
+from .ground_effect_model import GroundEffectModel
 from .innovation_gate import GATE_SIGMA, MEAS_LIMITS, InnovationGate, implausible
 from .interface import ESTIMATE_OUTPUTS, MEAS_NAMES, PARAMETER_DEFAULTS
 from .kinematics import Kinematics
@@ -173,6 +174,19 @@ class Autopilot:
         f3 = A3 @ self.x_trim3
         self.force_offset = (float(f3[1]), float(f3[2]), float(f3[3]))
         self.kin = Kinematics(g, self.force_offset)
+        # the data set's ground effect as the filter's known forcing below the tables' end
+        # (ground_effect_model.py; absent from the gains file: the paper's filter), and how
+        # much of its lift the flare's gust feed-forward takes, as the equivalent updraft
+        # (guidance flare_ground_effect_feedforward; _flare_ground_effect)
+        ge = g.get("ground_effect")
+        self.ground_effect = (GroundEffectModel(ge, float(p["gross_weight"]), self.U0, d["g"])
+                              if ge is not None else None)
+        self.ge_law = float(g["guidance"].get("flare_ground_effect_feedforward", 0.0))
+        self._ge_kappa, self._ge_qad = d["kappa_alpha"], d["q_per_alphadot"]
+        lon_states = g["longitudinal"]["filter"]["states"]
+        self._i_w1_rel = lon_states.index("w1") - 9
+        # the alpha row's forcing per m/s of w1 (D C_w of the design model)
+        self._dcw_al_w1 = float(_a(g["longitudinal"]["D9"])[2] @ _a(g["longitudinal"]["Cw9"])[:, self._i_w1_rel])
         self.lat = AxisFilter(g["lateral"]["filter"])
         self.lon = AxisFilter(g["longitudinal"]["filter"])
         ll, lg = g["lateral"]["law"], g["longitudinal"]["law"]
@@ -309,9 +323,23 @@ class Autopilot:
         memo.append(entry)
         return entry
 
+    def _ground_effect(self, xl: list, xo: list, xi_o) -> tuple | None:
+        """GroundEffectModel.forcing at the state (xl, xo) (Python floats) with the steady
+        wind's xi_o; None off or above the tables' end."""
+        if self.ground_effect is None:
+            return None
+        U0 = self.U0
+        return self.ground_effect.forcing(-xo[5] * U0, xl[0], self.theta0 + xo[0], self.alpha0 + xo[2] + xi_o[1],
+                                          U0 * (1.0 + xo[1] + xi_o[0]), self._ge_kappa, self._ge_qad)
+
     def _eta(self, Xl, Xo):
         xl, xo = Xl.tolist(), Xo.tolist()           # (_winds, on Python floats)
         e_l, e_o, xi_l, xi_o, vel = self.kin.eta_and_velocity(xl[:7], xo[:9], xo[self._i_wx], xl[self._i_wy])
+        ge = self._ground_effect(xl, xo, xi_o)
+        if ge is not None:
+            e_o[1] += ge[0]
+            e_o[2] += ge[1]
+            e_o[3] += ge[2]
         entry = self._state_memo(Xl, Xo)
         if entry is not None:                       # the state's velocity, for _estimates_of
             entry[2] = vel
@@ -469,6 +497,10 @@ class Autopilot:
         alpha_a = xo[2] + float(self._cw9_a @ Xo[9:15]) + xi_lon[1]
         Vm = v["airspeed_meas"] / U0
         yV = math.sqrt(max(Vm * Vm - beta_a * beta_a - alpha_a * alpha_a, 0.0)) - 1.0 - xi_lon[0]
+        ge = self._ground_effect(xl, xo, xi_lon)
+        if ge is not None:                          # the lift the model now predicts, off the channels
+            yfx -= ge[3]
+            yfz -= ge[4]
         d_gear = self.kin.gear_offset(xl[0], self.theta0 + xo[0])
         yo = np.array([v["theta_meas"] - self.theta0, v["q_meas"], x / U0, z / U0, yfx, yfz, yV,
                        -v["baro_altitude"] / U0, v["baro_sink_rate"] / U0 - eta_lon[5],
@@ -972,9 +1004,23 @@ class Autopilot:
         xt = self.x_trim3
         u = self._feedback("lon", x3 - xt, z - xt, Xo[9:15], zeta, eta)
         if self.vert_mode >= gd.VERT_FLARE:
-            u = u + self.flare_ctl.gust_command(self.dHw_lon, Xo[9:15])
+            u = u + self.flare_ctl.gust_command(self.dHw_lon, Xo[9:15], self._flare_ground_effect(Xl, Xo))
             u[2] = self.flare_ctl.throttle_rate(float(u[2]), self.ac["throttle_design"] + float(Xo[7]) - self.ac["throttle_min"])
         return u
+
+    def _flare_ground_effect(self, Xl, Xo) -> np.ndarray | None:
+        """With the ground effect in the filter's model (which then no longer reads the
+        cushion's lift as an updraft), the wind state the flare's gust feed-forward takes for
+        the lift: flare_ground_effect_feedforward times the model's lift increment as the
+        vertical gust w1 whose alpha-row forcing it equals (docs/autopilot.md 8.7); None
+        without the model."""
+        if self.ge_law == 0.0 or self.ground_effect is None:
+            return None
+        W = np.zeros(6)
+        ge = self._ground_effect(Xl.tolist(), Xo.tolist(), self.eta_pred[3])
+        if ge is not None:
+            W[self._i_w1_rel] = self.ge_law * ge[1] / self._dcw_al_w1
+        return W
 
     def _limit(self, ul, uo, Xl, Xo):
         """Actuator limits, applied to the commands before the filters see them (so the

@@ -17,8 +17,11 @@ steepland/data/autopilot_design.toml [guidance]:
 * the optimal gust feed-forward of the LQR design, `flare_gust_feedforward` times, in
   the flare only, low-passed with `flare_gust_time_constant_s`: the filter takes the ground-effect lift for an updraft (its w-gust
   estimate reaches -1 m/s over the runway) and the feed-forward of that estimate is a
-  lift-bias estimate acting at once, where the integrator needs seconds; outside the
-  flare the gust feed-forward stays off (the approach's gust_feedforward = 0);
+  lift-bias estimate acting at once, where the integrator needs seconds; with the ground
+  effect in the filter's model (docs/autopilot.md sec. 8.7) the lift enters from the model
+  and the filter's estimate (the turbulence and the model's error) only times
+  `flare_gust_turbulence_factor`; outside the flare the gust feed-forward stays off (the
+  approach's gust_feedforward = 0);
 * a thrust retard: below `flare_retard_gear_height` (estimated main-gear height) the
   throttle lever is run toward idle at `flare_retard_rate` and the airspeed reference
   follows the estimated airspeed, so the elevator alone holds the path while the
@@ -52,6 +55,11 @@ class FlareControl:
         self.int_gear_height = float(guidance.get("flare_integral_gear_height", 0.0))
         self.gust_ff = float(guidance.get("flare_gust_feedforward", 0.0))
         self.gust_tau = float(guidance.get("flare_gust_time_constant_s", 0.0))
+        # the filter's own wind estimate's share of the feed-forward and its low-pass, once the
+        # ground-effect lift comes from the model (gust_command's W_ge): what is left in the
+        # estimate is the model's error (a ground effect off the nominal) and the turbulence
+        self.turb_factor = float(guidance.get("flare_gust_turbulence_factor", 1.0))
+        self.turb_tau = float(guidance.get("flare_gust_turbulence_time_constant_s", self.gust_tau))
         self.retard_height = float(guidance.get("flare_retard_gear_height", 0.0))
         self.retard_rate = math.radians(float(guidance.get("flare_retard_rate_dps", 0.0)))
         self.retard_drop = float(guidance.get("flare_retard_speed_drop", 1.0e9))
@@ -72,6 +80,7 @@ class FlareControl:
         self.integral = 0.0        # m s: integrated height error over the flare path
         self.retard = False        # latched once the gear is below the retard height
         self.gust_lp = 0.0         # low-passed gust feed-forward command (rad, etc.)
+        self.turb_lp = 0.0         # the same of the filter's wind estimate, with W_ge apart
         self.speed_floor = False   # retarded down to the lowest airspeed allowed (latched)
         self.speed_error = 0.0     # m/s: the floor's airspeed minus the estimated airspeed
         self.speed_error_prev = math.nan
@@ -168,15 +177,25 @@ class FlareControl:
         rate = self.hold_gain * de + self.hold_int_gain * e
         return min(rate, (self.hold_top - lever_above_idle) / self.T)
 
-    def gust_command(self, dHw, W):
+    def gust_command(self, dHw, W, W_ge=None):
         """The flare's extra command from the gust feed-forward: gust_ff x (Hw_optimal -
         Hw) W (zero on the steady-wind columns), low-passed with gust_time_constant so
         that the slow part (the ground-effect lift the filter reads as an updraft) passes
-        and the turbulence does not."""
+        and the turbulence does not. With W_ge (the ground-effect model's lift as the
+        equivalent vertical gust, the filter then predicting it) that part is W_ge's, and
+        the filter's estimate W enters times turbulence_factor through a low-pass of its own
+        (turbulence_time_constant): the lift the model misses, which builds up over seconds."""
         if self.gust_ff <= 0.0:
             return 0.0
-        u = -self.gust_ff * (dHw @ W)
+        if W_ge is None:
+            u = -self.gust_ff * (dHw @ W)
+        else:
+            u = -self.gust_ff * (dHw @ W_ge)
+            if self.turb_factor != 0.0:
+                v = -self.gust_ff * self.turb_factor * (dHw @ W)
+                a = min(self.T / self.turb_tau, 1.0) if self.turb_tau > 0.0 else 1.0
+                self.turb_lp = self.turb_lp + (v - self.turb_lp) * a
         if self.gust_tau > 0.0:
             self.gust_lp = self.gust_lp + (u - self.gust_lp) * min(self.T / self.gust_tau, 1.0)
-            return self.gust_lp
-        return u
+            u = self.gust_lp
+        return u + self.turb_lp if W_ge is not None else u

@@ -37,6 +37,7 @@ from ..runtime import aircraft_data
 from . import guidance
 from .control import AxisLaw, design_laws
 from .control_authority import scaled_controls
+from .ground_effect import ground_effect_constants
 from .kalman import (
     LAT_GAIN_SETS,
     LON_GAIN_SETS,
@@ -65,6 +66,7 @@ class Design:
     laws: dict[str, AxisLaw]
     filters: dict[str, FilterModel]
     gain_sets: dict[str, dict[str, GainSet]]
+    ground_effect: dict | None = None   # the filter's ground-effect model (ground_effect.py), or None
 
 
 def load_config(path: str | Path | None = None) -> tuple[dict, str]:
@@ -136,7 +138,9 @@ def run_design(config: str | Path | dict | None = None, aircraft=None) -> Design
     fo = longitudinal_filter_model(dp, cfg)
     sets = {"lateral": filter_gains(fl, LAT_GAIN_SETS),
             "longitudinal": filter_gains(fo, LON_GAIN_SETS, blend_bias_factors(cfg), flare_sigma_factors(cfg, dp))}
-    return Design(cfg, text, dp, laws, {"lateral": fl, "longitudinal": fo}, sets)
+    ge = ground_effect_constants(dp, cfg, aircraft_data.load_tables(
+        aircraft_data.resolve(aircraft) if aircraft is not None else None))
+    return Design(cfg, text, dp, laws, {"lateral": fl, "longitudinal": fo}, sets, ge)
 
 
 def _m(a) -> list:
@@ -180,7 +184,7 @@ def gains_dict(design: Design) -> dict:
     thr_design = (dp.trim.thrust - d["thrust_idle"]) / k_ss
     eq = guidance.longitudinal_equilibrium(dp)
     gd = cfg["guidance"]
-    return {
+    out = {
         "format": FORMAT,
         "config_sha256": hashlib.sha256(design.config_text.encode()).hexdigest(),
         "design": {
@@ -223,7 +227,9 @@ def gains_dict(design: Design) -> dict:
                                          "flare_retard_speed_drop", "flare_integral_gear_height",
                                          "flare_final_sink_rate_max", "flare_final_target_x",
                                          "flare_final_integral_restart", "flare_speed_hold_gain_deg_per_mps",
-                                         "flare_speed_hold_time_constant_s", "flare_speed_hold_max_deg") if k in gd},
+                                         "flare_speed_hold_time_constant_s", "flare_speed_hold_max_deg",
+                                         "flare_ground_effect_feedforward", "flare_gust_turbulence_factor",
+                                         "flare_gust_turbulence_time_constant_s") if k in gd},
             "flare_touchdown_pitch_rise": float(gd["flare_touchdown_pitch_rise"]),
             "decrab_tau": float(gd["decrab_tau"]), "decrab_easy_on": float(gd["decrab_easy_on"]),
             "bank_limit": math.radians(float(gd["bank_limit_deg"])),
@@ -233,6 +239,9 @@ def gains_dict(design: Design) -> dict:
             "gs_capture_ratio": float(lon_law.He[0, 0] / lon_law.He[0, 4]),
         },
     }
+    if design.ground_effect is not None:
+        out["ground_effect"] = design.ground_effect
+    return out
 
 
 def dumps(obj: dict) -> str:

@@ -1,0 +1,104 @@
+"""The aircraft data set's ground effect as the longitudinal filter's known forcing (issue 11).
+
+The design model has no ground effect: over the runway the filter read the cushion's lift as
+an updraft (its w-gust estimate reached -1 m/s), and the flare's gust feed-forward, 4 x, was
+what corrected that lift, at the price of feeding the turbulence to the elevator
+(docs/autopilot.md secs. 8.1, 8.5, 8.7). Here the lift, induced-drag and pitching-moment
+increments of the data set's own model (the aircraft FMU's fmus/aircraft/ground_effect.py:
+JSBSim's kCLge / kCDge of the aerodynamic reference point's height over the span, the
+image-vortex downwash at the tail; constants written by steepland/design/ground_effect.py)
+are evaluated on the estimates: the height, the attitude, the angle of attack and airspeed
+with the steady wind (not the gust, which the filter estimates), at the gross weight with
+the inertia scaled with it (fmus/aircraft/dispersion.py scales them so). The lift-curve
+part uses the wing-body lift CL_0 + CL_alpha alpha; the induced drag's polar position the
+lift that holds the weight.
+
+`forcing` returns None above the tables' end (h/b = 1.1, about 32 m for the B-737): the
+approach is the paper's filter, bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+from bisect import bisect_right
+
+
+class GroundEffectModel:
+    def __init__(self, c: dict, gross_weight: float, U0: float, g: float):
+        s = float(c["scale"])
+        self.xs = tuple(map(float, c["h_over_b"]))
+        self.cl = tuple(s * float(v) for v in c["kcl_minus_1"])
+        self.cd = tuple(s * float(v) for v in c["kcd_minus_1"])
+        self.scale = s
+        self.b = float(c["b"])
+        self.h_max = self.xs[-1] * self.b
+        self.half_rho_s = 0.5 * float(c["rho"]) * float(c["S"])
+        self.cbar = float(c["cbar"])
+        self.m = float(gross_weight)
+        self.Iyy = float(c["Iyy"]) * self.m / float(c["mass"])
+        self.CL_0, self.CL_alpha = float(c["CL_0"]), float(c["CL_alpha"])
+        self.CD_k, self.CL_mindrag = float(c["CD_k"]), float(c["CL_mindrag"])
+        self.neg_cm_tail = -float(c["Cm_ds"])
+        self.x_ref, self.z_ref = float(c["x_aero_ref"]), float(c["z_aero_ref"])
+        self.dx_tail, self.dz_tail = float(c["dx_tail"]), float(c["dz_tail"])
+        self.deps_dalpha = float(c["deps_dalpha"])
+        self.bv2 = float(c["vortex_span"]) ** 2
+        self.U0, self.g = float(U0), float(g)
+        self.v_max = 2.0 * self.U0         # m/s, and below: the model's domain
+        self.alpha_max = 0.5               # rad
+
+    def increments(self, h_cg: float, phi: float, theta: float, alpha: float, V: float):
+        """(drag, lift, pitching moment) increments (N, N, N m) at the CG height h_cg above
+        the runway, bank phi, pitch theta, aerodynamic angle of attack alpha (total, rad) and
+        airspeed V; None above the tables' end."""
+        if not (0.0 < V < self.v_max and abs(alpha) < self.alpha_max and abs(theta) < 1.0 and abs(phi) < 1.0):
+            # outside the tables' domain (attached flow at landing speeds), or a diverged
+            # estimate (a held gyro fault): no increment, so that the model does not feed the
+            # divergence (its forcing grows with V^2)
+            return None
+        st, ct, cf = math.sin(theta), math.cos(theta), math.cos(phi)
+        h_ref = h_cg + st * self.x_ref - cf * ct * self.z_ref
+        if not h_ref < self.h_max:         # (also a diverged, NaN estimate)
+            return None
+        xs = self.xs
+        hb = h_ref / self.b
+        if hb <= xs[0]:
+            kcl1, kcd1 = self.cl[0], self.cd[0]
+        else:
+            i = bisect_right(xs, hb) - 1
+            f = (hb - xs[i]) / (xs[i + 1] - xs[i])
+            kcl1 = self.cl[i] + (self.cl[i + 1] - self.cl[i]) * f
+            kcd1 = self.cd[i] + (self.cd[i + 1] - self.cd[i]) * f
+        kcd1 = max(kcd1, -1.0)
+        dz = st * self.dx_tail - cf * ct * self.dz_tail
+        top = (2.0 * h_ref if h_ref > 0.0 else 0.0) + dz
+        top_max = 2.0 * self.h_max + dz
+        bv2 = self.bv2
+        img = (bv2 + 4.0 * dz * dz) * (1.0 / (bv2 + 4.0 * top * top) - 1.0 / (bv2 + 4.0 * top_max * top_max))
+        img = self.scale * img if img > 0.0 else 0.0
+        qs = self.half_rho_s * V * V
+        cl_wb = self.CL_0 + self.CL_alpha * alpha
+        dcl = kcl1 * cl_wb
+        cl = self.m * self.g / qs if qs > 0.0 else cl_wb
+        cl_md = cl - self.CL_mindrag
+        dcd = self.CD_k * dcl * (2.0 * cl_md + dcl) + kcd1 * self.CD_k * (cl + dcl) ** 2
+        d_eps = self.deps_dalpha * alpha * ((1.0 + kcl1) * (1.0 - img) - 1.0)
+        sa, ca = math.sin(alpha), math.cos(alpha)
+        dcm = self.neg_cm_tail * d_eps + (self.z_ref * (dcl * sa - dcd * ca) + self.x_ref * (dcl * ca + dcd * sa)) / self.cbar
+        return qs * dcd, qs * dcl, qs * self.cbar * dcm
+
+    def forcing(self, h_cg: float, phi: float, theta: float, alpha: float, V: float, kappa: float,
+                q_per_alphadot: float):
+        """(u', alpha, q rows' forcing in 1/s and 1/s^2, and the fx, fz specific-force
+        increments / U0 in 1/s) of the increments, or None above the tables' end: the
+        specific forces along the stability axes' x and z (drag back, lift up), the alpha
+        row's with the model's alpha-dot scale kappa, the q row's the moment over the
+        inertia plus the alpha-dot coupling of the model's q row."""
+        inc = self.increments(h_cg, phi, theta, alpha, V)
+        if inc is None:
+            return None
+        dD, dL, dM = inc
+        fx = -dD / (self.m * self.U0)
+        fz = -dL / (self.m * self.U0)
+        f_al = kappa * fz
+        return fx, f_al, dM / self.Iyy + q_per_alphadot * f_al, fx, fz

@@ -1,0 +1,81 @@
+"""The autopilot's ground-effect model (fmus/autopilot/ground_effect_model.py) against the
+aircraft FMU's, and what it does to the longitudinal filter: in calm air its w-gust estimate
+no longer takes the cushion's lift for an updraft (docs/autopilot.md 8.7)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from steepland.cosim.closed_loop import Scenario, fly
+from steepland.design.ground_effect import ground_effect_constants
+from steepland.design.models import design_point
+from steepland.design.pipeline import load_config
+from steepland.runtime.aircraft_data import load, load_tables
+from steepland_aircraft.model import N_STATE, THETA, Air, Aircraft, Airframe, Commands, U, W, Z
+from steepland_autopilot.autopilot import load_gains
+from steepland_autopilot.ground_effect_model import GroundEffectModel
+
+TABLES = load_tables()
+DATA = dict(load(), CL_alphadot=0.0, Cm_alphadot=0.0)
+V = 61.73
+
+
+def _aircraft(scale: float, h_cg: float, alpha: float, theta: float):
+    """(CL, CD, Cm) of the aircraft FMU's model at CG height h_cg, wings level."""
+    ac = Aircraft(Airframe(DATA, 1.225, TABLES, scale))
+    s = [0.0] * N_STATE
+    s[THETA] = theta
+    s[U], s[W] = V * math.cos(alpha), V * math.sin(alpha)
+    s[Z] = -h_cg
+    out = {}
+    ac.derivatives(s, Commands(), Air(), out)
+    return out["cl"], out["cd"], out["cm"]
+
+
+def _model(scale: float = 1.0) -> GroundEffectModel:
+    cfg, _ = load_config()
+    cfg["longitudinal"]["filter"]["ground_effect_scale"] = scale
+    c = ground_effect_constants(design_point(cfg), cfg, TABLES)
+    return GroundEffectModel(c, DATA["mass"], V, 9.80665)
+
+
+@pytest.mark.parametrize("h_cg", [3.5, 6.0, 10.0, 20.0])
+@pytest.mark.parametrize("scale", [1.0, 1.5])
+def test_lift_and_moment_increments_are_the_aircraft_fmus(h_cg, scale):
+    alpha, theta = 0.12, 0.08
+    cl1, cd1, cm1 = _aircraft(scale, h_cg, alpha, theta)
+    cl0, cd0, cm0 = _aircraft(0.0, h_cg, alpha, theta)
+    dD, dL, dM = _model(scale).increments(h_cg, 0.0, theta, alpha, V)
+    qs = 0.5 * 1.225 * V * V * DATA["S"]
+    assert dL / qs == pytest.approx(cl1 - cl0, rel=1e-9)
+    # the moment's drag part uses the weight's lift on the polar (the FMU the state's): a few %
+    assert dM / (qs * DATA["cbar"]) == pytest.approx(cm1 - cm0, rel=0.05)
+    assert dM < 0.0                     # less downwash at the tail: nose down
+    if h_cg <= 10.0:
+        assert dD < 0.0                 # low down the induced-drag factor wins over the extra lift
+
+
+def test_nothing_above_the_tables_and_the_scale_is_checked():
+    assert _model().increments(40.0, 0.0, 0.05, 0.1, V) is None
+    cfg, _ = load_config()
+    cfg["longitudinal"]["filter"]["ground_effect_scale"] = 2.5
+    with pytest.raises(ValueError, match="ground_effect_scale = 2.5"):
+        ground_effect_constants(design_point(cfg), cfg, TABLES)
+
+
+def test_the_filter_no_longer_reads_the_cushion_as_an_updraft():
+    """Calm air, sensor errors off, ground effect 1: below 5 m of gear height the w-gust estimate
+    stays within 0.1 m/s of the (zero) gust; the paper's filter read -0.7 to -1.3 m/s there."""
+    assert "ground_effect" in load_gains()
+    scn = Scenario(wind_speed=0.0, turbulence_level=0, ground_effect=1.0,
+                   sensor_params={"bias_enabled": 0, "noise_enabled": 0})
+    f = fly(scn)
+    ap, tr, td = f.ap, f.truth, f.touchdown
+    assert td["happened"]
+    low = (ap["vertical_mode"] >= 4) & (tr["height_main_gear"] <= 5.0) & (f.t < td["time"])
+    assert low.sum() > 20
+    assert float(np.max(np.abs(ap["w_gust_est"][low]))) < 0.1
+    assert 330.0 < td["x"] < 480.0
