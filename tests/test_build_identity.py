@@ -153,20 +153,20 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "20caee6731d503574eec3326e1bda029ece3639cc964a5f6df2fbaa59c619be7",
+    "autopilot": "a4830679dc44bc78c3b68f82cc825ae995e19999091a7f8c72d2b1bc6b680378",
     "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
     "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.26426091423008,
-    "x_rwy": 392.4927089358187,
-    "y_rwy": 0.23418017089747223,
-    "sink_rate": 0.6054951889019362,
-    "theta": 0.10584102335956158,
-    "phi": 0.034905993622111775,
-    "psi": 0.007577913896518757,
+    "time": 110.34697372090591,
+    "x_rwy": 397.17684905300996,
+    "y_rwy": 0.219987555503979,
+    "sink_rate": 0.6701232921929199,
+    "theta": 0.1065745837352006,
+    "phi": 0.03471124399332735,
+    "psi": 0.007380851423701195,
 }
 
 
