@@ -58,15 +58,20 @@ def differing(a: list, b: list) -> tuple[int, int, float, str]:
     return bad, n, worst, worst_name
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--baseline", metavar="REV", help="also replay fmus/autopilot at git revision REV")
+def replay_arguments(doc: str, replayed: str) -> tuple[argparse.Namespace, object]:
+    """The command line of a replay benchmark (this one's and wind_sensors_step.py's) and its clock."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("--baseline", metavar="REV", help=f"also replay {replayed} at git revision REV")
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--clock", choices=("wall", "cpu"), default="cpu",
                     help="wall time (perf_counter) or this thread's CPU time (thread_time, the default)")
     ap.add_argument("--scenario-seed", type=int, default=1, help="turbulence and sensor seed of the landing")
     args = ap.parse_args()
-    clock = time.thread_time if args.clock == "cpu" else time.perf_counter
+    return args, time.thread_time if args.clock == "cpu" else time.perf_counter
+
+
+def main() -> None:
+    args, clock = replay_arguments(__doc__, "fmus/autopilot")
 
     from steepland.cosim.closed_loop import Scenario, fly
     from steepland_autopilot.autopilot import Autopilot, load_gains

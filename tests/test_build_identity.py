@@ -126,6 +126,11 @@ of 393.7 m.
 The autopilot's again for a review: the parallel-heading test of the localizer's arming
 logic from one guidance function (guidance.parallel_heading) instead of a second inline copy:
 the outputs bit-identical, the touchdown unchanged.
+The wind's, the sensors' and the autopilot's for issue 15 (session 21, round 2), code changed,
+outputs not: the sensors read their per-sample noise and jitter from blocks of 128 samples
+(the same values), MlsGeometry's x_e, y_e, z_e are attributes made once (steepland/runtime/mls.py,
+bundled in the sensors and the autopilot), the turbulence's design-grid clamps are written out.
+benchmarks/wind_sensors_step.py --baseline c046804: 0 values differ; the touchdown unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -144,9 +149,9 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "4ecb4015588106887ad85229447d372e7be918ec76bcf4e96b52e352c5b6fe85",
-    "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
-    "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
+    "autopilot": "731bc32e9c5474495609c564c3396a9485698562ad86a8baf29aad16f96e6471",
+    "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
+    "wind": "aed7b4a997e1b9a88ffe978b9f2ba658fff1035e14698cc86ae8996422edabea",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit

@@ -15,7 +15,7 @@ from steepland.runtime.mls import (
     velocity_runway_to_mls,
 )
 from steepland_mls_sensors import table1 as T
-from steepland_mls_sensors.error_model import BIAS_CHANNELS, error_streams
+from steepland_mls_sensors.error_model import BIAS_CHANNELS, BlockDraws, error_streams
 from steepland_mls_sensors.interface import INPUT_NAMES, INPUTS, OUTPUT_NAMES, PARAMETER_DEFAULTS
 from steepland_mls_sensors.sensors import SensorModel
 
@@ -307,3 +307,18 @@ def test_bad_geometry_is_refused():
         SensorModel(el_antenna_x=3000.0)
     with pytest.raises(KeyError):
         SensorModel(no_such_parameter=1.0)
+
+
+@pytest.mark.parametrize("draw, per_sample", [("standard_normal", 16), ("random", 2)])
+def test_block_draws_give_the_values_of_one_call_per_sample(draw, per_sample):
+    """The sensors read their per-sample noise and jitter from blocks; across block
+    boundaries they must be the values one call per sample gives, and leave the
+    Generator where those calls would have left it at each block's end."""
+    samples = 5
+    blocks = BlockDraws(np.random.Generator(np.random.PCG64(7)), draw, per_sample, samples=samples)
+    ref = np.random.Generator(np.random.PCG64(7))
+    for k in range(3 * samples + 2):
+        assert blocks.take() == getattr(ref, draw)(per_sample).tolist(), k
+    for _ in range(samples - 2):  # to the end of the fourth block: both streams at the same point
+        getattr(ref, draw)(per_sample)
+    assert blocks.rng.bit_generator.state == ref.bit_generator.state

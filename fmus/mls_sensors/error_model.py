@@ -33,6 +33,32 @@ def error_streams(seed: int) -> dict[str, np.random.Generator]:
     return {name: np.random.Generator(np.random.PCG64(ss)) for name, ss in zip(STREAMS, children)}
 
 
+class BlockDraws:
+    """One Generator's draws, ``per_sample`` values a sample, read from blocks of ``samples``
+    samples: value for value the sequence that one call a sample gives (a Generator fills an
+    array from its stream in order), without numpy's cost of a call every sample. ``draw``
+    names the Generator's method ("standard_normal" or "random"), so that the object is data
+    an FMU state can hold."""
+
+    def __init__(self, rng: np.random.Generator, draw: str, per_sample: int, samples: int = 128):
+        self.rng = rng
+        self.draw = draw
+        self.per_sample = int(per_sample)
+        self.block = self.per_sample * int(samples)
+        self._values: list[float] = []
+        self._next = 0
+
+    def take(self) -> list[float]:
+        """The next sample's values."""
+        i = self._next
+        if i >= len(self._values):
+            self._values = getattr(self.rng, self.draw)(self.block).tolist()
+            i = 0
+        j = i + self.per_sample
+        self._next = j
+        return self._values[i:j]
+
+
 def draw_biases(rng: np.random.Generator, values, sigmas) -> tuple[float, ...]:
     """bias_i = value_i + sigma_i * z_i, z ~ N(0, 1) from the bias stream (one z per channel).
 

@@ -24,7 +24,9 @@ from steepland.runtime.errors import ModelInputError
 from steepland.runtime.mls import MlsGeometry, mls_coverage, mls_signal_rates, mls_signals
 from steepland_mls_sensors.error_model import (
     BIAS_CHANNELS,
+    JITTER_CHANNELS,
     NOISE_CHANNELS,
+    BlockDraws,
     draw_biases,
     error_streams,
     misalignment_matrix,
@@ -78,13 +80,12 @@ class SensorModel:
                                   f"(runway x {self.geometry.x_az:.6g} m)")
         if p["mls_el_min"] > p["mls_el_max"]:
             raise ModelInputError("mls_el_min", p["mls_el_min"], "above mls_el_max")
-        self._coverage = dict(az_limit=p["mls_az_limit"], el_min=p["mls_el_min"],
-                              el_max=p["mls_el_max"], range_max=p["mls_range_max"])
+        self._coverage = (p["mls_az_limit"], p["mls_el_min"], p["mls_el_max"], p["mls_range_max"])
         self._radar_max = p["radar_altitude_max"]
 
         streams = error_streams(p["seed"])
-        self._noise_rng = streams["noise"]
-        self._jitter_rng = streams["jitter"]
+        self._noise = BlockDraws(streams["noise"], "standard_normal", len(NOISE_CHANNELS))
+        self._jitter = BlockDraws(streams["jitter"], "random", len(JITTER_CHANNELS))
         # constant errors, drawn now from their own streams (always drawn, then switched)
         biases = draw_biases(streams["bias"], [p[v] for v, _ in _BIAS_PARAMS],
                              [p[s] for _, s in _BIAS_PARAMS])
@@ -92,6 +93,7 @@ class SensorModel:
         scale = scale_factors(streams["scale"], [p["accel_scale_x_value"], p["accel_scale_y_value"],
                                                  p["accel_scale_z_value"]], p["accel_scale_sigma"])
         self.biases = dict(zip(BIAS_CHANNELS, biases if p["bias_enabled"] else (0.0,) * len(biases)))
+        self._bias_values = tuple(self.biases.values())  # BIAS_CHANNELS order, for measure()
         self.misalignment_matrix = mis if p["misalignment_enabled"] else _IDENTITY
         self.scale_errors = scale if p["scale_enabled"] else (0.0, 0.0, 0.0)
         self._noise_on = bool(p["noise_enabled"])
@@ -117,37 +119,40 @@ class SensorModel:
         g = self.geometry
         x0, y0, z0 = g.x_az - x, y, -z - g.h_az
         signals = rng, az, el = mls_signals(x0, y0, z0, g)
-        r_ok, az_ok, el_ok = mls_coverage(x0, y0, z0, g, signals=signals, **self._coverage)
+        az_limit, el_min, el_max, range_max = self._coverage
+        r_ok, az_ok, el_ok = mls_coverage(x0, y0, z0, g, signals=signals, az_limit=az_limit,
+                                          el_min=el_min, el_max=el_max, range_max=range_max)
 
-        n = self._noise_rng.standard_normal(16).tolist() if self._noise_on else _ZEROS16
+        n = self._noise.take() if self._noise_on else _ZEROS16
         s = self._sigmas
-        b = self.biases
+        (b_phi, b_theta, b_psi, b_fx, b_fy, b_fz, b_az, b_el, b_rng, b_radar, b_baro,
+         b_sink) = self._bias_values
         if self._jitter_on:
-            ja, je = self._jitter_rng.random(2).tolist()
+            ja, je = self._jitter.take()
             _, azdot, eldot = mls_signal_rates(x0, y0, z0, -vx, vy, -vz, g)
             az -= ja * self._jitter_max[0] * azdot
             el -= je * self._jitter_max[1] * eldot
 
         prev = self._clean
-        rng_m = rng + b["mls_range"] + s[11] * n[11] if r_ok else prev[0]
-        az_m = az + b["mls_azimuth"] + s[9] * n[9] if az_ok else prev[1]
-        el_m = el + b["mls_elevation"] + s[10] * n[10] if el_ok else prev[2]
+        rng_m = rng + b_rng + s[11] * n[11] if r_ok else prev[0]
+        az_m = az + b_az + s[9] * n[9] if az_ok else prev[1]
+        el_m = el + b_el + s[10] * n[10] if el_ok else prev[2]
 
         (l11, l12, l13), (l21, l22, l23), (l31, l32, l33) = self.misalignment_matrix
         sx, sy, sz = self.scale_errors
-        fxm = (1.0 + sx) * (l11 * fx + l12 * fy + l13 * fz) + b["fx"] + s[6] * n[6]
-        fym = (1.0 + sy) * (l21 * fx + l22 * fy + l23 * fz) + b["fy"] + s[7] * n[7]
-        fzm = (1.0 + sz) * (l31 * fx + l32 * fy + l33 * fz) + b["fz"] + s[8] * n[8]
+        fxm = (1.0 + sx) * (l11 * fx + l12 * fy + l13 * fz) + b_fx + s[6] * n[6]
+        fym = (1.0 + sy) * (l21 * fx + l22 * fy + l23 * fz) + b_fy + s[7] * n[7]
+        fzm = (1.0 + sz) * (l31 * fx + l32 * fy + l33 * fz) + b_fz + s[8] * n[8]
 
         ra_ok = hmg <= self._radar_max
-        ra_m = hmg + b["radar_altitude"] + s[12] * n[12] if ra_ok else prev[18]
+        ra_m = hmg + b_radar + s[12] * n[12] if ra_ok else prev[18]
         return (rng_m, az_m, el_m, r_ok, az_ok, el_ok,
-                phi + b["phi"] + s[0] * n[0], theta + b["theta"] + s[1] * n[1],
-                psi + b["psi"] + s[2] * n[2],
+                phi + b_phi + s[0] * n[0], theta + b_theta + s[1] * n[1],
+                psi + b_psi + s[2] * n[2],
                 pb + s[3] * n[3], qb + s[4] * n[4], rb + s[5] * n[5],
                 fxm, fym, fzm,
-                hcg + b["baro_altitude"] + s[13] * n[13],
-                (1.0 + s[14] * n[14]) * hdot + b["baro_sink_rate"],
+                hcg + b_baro + s[13] * n[13],
+                (1.0 + s[14] * n[14]) * hdot + b_sink,
                 (1.0 + s[15] * n[15]) * vtas,
                 ra_m, ra_ok, True)
 

@@ -357,9 +357,12 @@ class DrydenTurbulence:
     # ---- design ---------------------------------------------------------------
 
     def _grid(self, V: float, h: float):
-        iv = round(math.log(max(V, V_MIN) / V_MIN) / _LN_V)
+        # every step (the airspeed changes every step): the clamps are max(V, V_MIN) and
+        # min(max(h, H_MIN), H_HIGH) written out, which decide as the builtins do, NaN included
+        iv = round(math.log((V_MIN if V < V_MIN else V) / V_MIN) / _LN_V)
         if self._hdep:
-            ih = round(math.log(min(max(h, H_MIN), H_HIGH) / H_MIN) / _LN_H)
+            h = H_MIN if h < H_MIN else h
+            ih = round(math.log((H_HIGH if h > H_HIGH else h) / H_MIN) / _LN_H)
         else:
             ih = 0
         return iv, ih

@@ -31,7 +31,7 @@ refined by Newton's method on eqs 69-71 when the DME is offset or z_e != 0.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 __all__ = ["MlsGeometry", "runway_to_mls", "mls_to_runway", "velocity_runway_to_mls",
            "mls_signals", "mls_signal_rates", "mls_position", "mls_position_runway",
@@ -83,18 +83,16 @@ class MlsGeometry:
         return cls(x_az, az_antenna_height, el_antenna_x, el_antenna_y, el_antenna_height,
                    dme_offset_x, dme_offset_y, dme_offset_z)
 
-    # elevation phase centre in the MLS frame: the paper's x_e, y_e (and z_e, 0 in the paper)
-    @property
-    def xe(self) -> float:
-        return self.x_az - self.x_el
+    # elevation phase centre in the MLS frame: the paper's x_e, y_e (and z_e, 0 in the paper),
+    # plain attributes made once: every signal, rate and coverage call reads them
+    xe: float = field(init=False, repr=False, compare=False)
+    ye: float = field(init=False, repr=False, compare=False)
+    ze: float = field(init=False, repr=False, compare=False)
 
-    @property
-    def ye(self) -> float:
-        return self.y_el
-
-    @property
-    def ze(self) -> float:
-        return self.h_el - self.h_az
+    def __post_init__(self):
+        object.__setattr__(self, "xe", self.x_az - self.x_el)
+        object.__setattr__(self, "ye", self.y_el)
+        object.__setattr__(self, "ze", self.h_el - self.h_az)
 
     @property
     def paper_form(self) -> bool:
