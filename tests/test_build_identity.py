@@ -135,6 +135,11 @@ The autopilot's for issue 11 item 4 (branch `s21-longland`, docs/autopilot.md 8.
 final segment's long-landing protection (thrust to idle, a steeper ramp, a nose-down share once
 the predicted touchdown passes 480 m past the GPIP); the default landing does not trigger it
 and its touchdown is unchanged.
+The wind's, the sensors' and the autopilot's for issue 15 (session 21, round 2), code changed,
+outputs not: the sensors read their per-sample noise and jitter from blocks of 128 samples
+(the same values), MlsGeometry's x_e, y_e, z_e are attributes made once (steepland/runtime/mls.py,
+bundled in the sensors and the autopilot), the turbulence's design-grid clamps are written out.
+benchmarks/wind_sensors_step.py --baseline c046804: 0 values differ; the touchdown unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
