@@ -158,9 +158,9 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "a4830679dc44bc78c3b68f82cc825ae995e19999091a7f8c72d2b1bc6b680378",
-    "mls_sensors": "a5f12ab6130193807a78b35034fb9fc4dc138c36f4301557cb8bd15f4500ca00",
-    "wind": "5ac880d44b0d895dff02f70bf9cc7996010d1749df700d230af921e1f51ffdc4",
+    "autopilot": "9e8b2501cc2f95d1e07b88ce39b767cc357f37cf8fd5353ac610083ba695f564",
+    "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
+    "wind": "aed7b4a997e1b9a88ffe978b9f2ba658fff1035e14698cc86ae8996422edabea",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
