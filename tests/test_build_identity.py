@@ -140,6 +140,10 @@ outputs not: the sensors read their per-sample noise and jitter from blocks of 1
 (the same values), MlsGeometry's x_e, y_e, z_e are attributes made once (steepland/runtime/mls.py,
 bundled in the sensors and the autopilot), the turbulence's design-grid clamps are written out.
 benchmarks/wind_sensors_step.py --baseline c046804: 0 values differ; the touchdown unchanged.
+The autopilot's for issue 15 (session 21, round 3), code changed, outputs not: the ground-effect
+model skipped above the CG height where no attitude reaches its tables (one comparison a state),
+the flare's forcing from the state's memo, the elevation-bias fit on locals and its constants
+made once: benchmarks/autopilot_step.py --baseline 9efc194: 0 values differ; the touchdown unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -158,7 +162,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fcd928e76a99f0335193e7749e4e4abffdc99cf6ddf12e090eae93c1dc2d9996",
-    "autopilot": "9e8b2501cc2f95d1e07b88ce39b767cc357f37cf8fd5353ac610083ba695f564",
+    "autopilot": "8bc2bf808bbeacef095e2bce84fa549e40bb072513ef8e98e827078f0bbb697a",
     "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
     "wind": "aed7b4a997e1b9a88ffe978b9f2ba658fff1035e14698cc86ae8996422edabea",
 }

@@ -79,3 +79,35 @@ def test_the_filter_no_longer_reads_the_cushion_as_an_updraft():
     assert low.sum() > 20
     assert float(np.max(np.abs(ap["w_gust_est"][low]))) < 0.1
     assert 330.0 < td["x"] < 480.0
+
+
+def test_no_attitude_in_the_domain_puts_the_model_back_on_above_h_cg_above():
+    # the autopilot skips the model where the CG is at or above h_cg_above (one comparison a
+    # state, Autopilot._ge_z_min): there the model must give None for every attitude, and just
+    # under the tables' end it must still answer, or the skip would leave out a real forcing
+    model = _model()
+    rng = np.random.default_rng(15)
+    n_none = 0
+    for h in model.h_cg_above + np.concatenate(([0.0, 1e-9], rng.uniform(0.0, 50.0, 200))):
+        for phi, theta, alpha in rng.uniform(-0.999, 0.999, (50, 3)) * (1.0, 1.0, 0.5):
+            n_none += model.increments(float(h), float(phi), float(theta), float(alpha), V) is None
+    assert n_none == 202 * 50
+    # level, the reference point is at h_cg - z_ref (z_aero_ref is negative: above the CG)
+    assert model.increments(model.h_max + model.z_ref - 0.01, 0.0, 0.0, 0.05, V) is not None
+
+
+def test_the_autopilot_evaluates_the_model_only_below_h_cg_above():
+    # the z' threshold is the CG height's, rounding included: a state just under it is
+    # evaluated, one at it is not; NaN is left out (the model's answer to it is None)
+    from steepland_autopilot.autopilot import Autopilot
+
+    ap = Autopilot()
+    U0, z_min = ap.U0, ap._ge_z_min
+    assert -z_min * U0 == pytest.approx(ap.ground_effect.h_cg_above, rel=1e-15)
+    calls = []
+    ap.ground_effect.forcing = lambda *a: calls.append(a[0]) or None
+    xl, xo = [0.0] * 20, [0.0] * 20
+    for z in (z_min, math.nextafter(z_min, -math.inf), math.nan, math.nextafter(z_min, 0.0), 0.0):
+        xo[5] = z
+        ap._ground_effect(xl, xo, (0.0, 0.0, 0.0))
+    assert calls == [-math.nextafter(z_min, 0.0) * U0, -0.0 * U0]

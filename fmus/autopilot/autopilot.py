@@ -160,14 +160,15 @@ class _StateMemo:
     """What one step has worked out of one filter state (Autopilot._state_memo): the states
     as lists of Python floats (tolist is one C call; numpy scalars read one by one cost more
     than the arithmetic on them), and, once computed, its velocity / U0 (from _eta), its
-    estimates (_estimates) and the wind states' u' (_wind_u)."""
+    estimates (_estimates), the wind states' u' (_wind_u), and the ground-effect forcing
+    (_eta) with the steady-wind xi it was computed with."""
 
-    __slots__ = ("Xl", "Xo", "xl", "xo", "vel", "est", "wind_u")
+    __slots__ = ("Xl", "Xo", "xl", "xo", "vel", "est", "wind_u", "ge", "ge_xi")
 
     def __init__(self, Xl, Xo):
         self.Xl, self.Xo = Xl, Xo
         self.xl, self.xo = Xl.tolist(), Xo.tolist()
-        self.vel = self.est = self.wind_u = None
+        self.vel = self.est = self.wind_u = self.ge = self.ge_xi = None
 
 
 class Autopilot:
@@ -218,6 +219,11 @@ class Autopilot:
                               if ge is not None else None)
         self.ge_law = float(g["guidance"].get("flare_ground_effect_feedforward", 0.0))
         self._ge_kappa, self._ge_qad = d["kappa_alpha"], d["q_per_alphadot"]
+        # the model is evaluated only where the state's z' (Xo[5] = -h_cg / U0) is above this:
+        # farther up it gives None whatever the attitude (GroundEffectModel.h_cg_above), so
+        # the approach costs one comparison per state; without the model, never
+        self._ge_z_min = (-self.ground_effect.h_cg_above / self.U0 if self.ground_effect is not None
+                          else math.inf)
         lon_states = g["longitudinal"]["filter"]["states"]
         self._i_w1_rel = lon_states.index("w1") - 9
         # the alpha row's forcing per m/s of w1 (D C_w of the design model)
@@ -377,8 +383,10 @@ class Autopilot:
 
     def _ground_effect(self, xl: list, xo: list, xi_o) -> tuple | None:
         """GroundEffectModel.forcing at the state (xl, xo) (Python floats) with the steady
-        wind's xi_o; None off or above the tables' end."""
-        if self.ground_effect is None:
+        wind's xi_o; None off or above the tables' end. (The hot call sites test
+        xo[5] > _ge_z_min before the call; a NaN fails it, and the model's answer to a NaN
+        height is None too.)"""
+        if not xo[5] > self._ge_z_min:
             return None
         U0 = self.U0
         return self.ground_effect.forcing(-xo[5] * U0, xl[0], self.theta0 + xo[0], self.alpha0 + xo[2] + xi_o[1],
@@ -388,11 +396,13 @@ class Autopilot:
         entry = self._state_memo(Xl, Xo)
         xl, xo = entry.xl, entry.xo                 # (_winds, on Python floats)
         e_l, e_o, xi_l, xi_o, entry.vel = self.kin.eta_and_velocity(xl[:7], xo[:9], xo[self._i_wx], xl[self._i_wy])
-        ge = self._ground_effect(xl, xo, xi_o)
-        if ge is not None:
-            e_o[1] += ge[0]
-            e_o[2] += ge[1]
-            e_o[3] += ge[2]
+        entry.ge_xi = xi_o
+        if xo[5] > self._ge_z_min:
+            ge = entry.ge = self._ground_effect(xl, xo, xi_o)
+            if ge is not None:
+                e_o[1] += ge[0]
+                e_o[2] += ge[1]
+                e_o[3] += ge[2]
         return e_l, e_o, xi_l, xi_o
 
     def _x3d(self, Xo) -> list:
@@ -553,10 +563,11 @@ class Autopilot:
         alpha_a = xo[2] + float(self._cw9_a.dot(Xo[9:15])) + xi_lon[1]
         Vm = v["airspeed_meas"] / U0
         yV = math.sqrt(max(Vm * Vm - beta_a * beta_a - alpha_a * alpha_a, 0.0)) - 1.0 - xi_lon[0]
-        ge = self._ground_effect(xl, xo, xi_lon)
-        if ge is not None:                          # the lift the model now predicts, off the channels
-            yfx -= ge[3]
-            yfz -= ge[4]
+        if xo[5] > self._ge_z_min:
+            ge = self._ground_effect(xl, xo, xi_lon)
+            if ge is not None:                      # the lift the model now predicts, off the channels
+                yfx -= ge[3]
+                yfz -= ge[4]
         d_gear = self.kin.gear_offset(xl[0], self.theta0 + xo[0])
         yo = np.array([v["theta_meas"] - self.theta0, v["q_meas"], x / U0, z / U0, yfx, yfz, yV,
                        -v["baro_altitude"] / U0, v["baro_sink_rate"] / U0 - eta_lon[5],
@@ -571,8 +582,9 @@ class Autopilot:
         el = v["mls_elevation"]
         d = math.hypot(x - geo.x_el, y - geo.y_el)
         ce = math.cos(el)
-        h_mls = -z + d / (ce * ce) * self.el_bias.e
-        self.el_bias.update(h_mls, v["baro_altitude"], d, el)
+        g = d / (ce * ce)
+        eb = self.el_bias
+        eb.update_at(-z + g * eb.e - v["baro_altitude"], g, math.sin(el))
 
     def _warn_inputs(self, ok: dict, used_lat: np.ndarray, used_lon: np.ndarray) -> None:
         """A warning when an input goes bad (NaN, +-inf or outside MEAS_LIMITS: always;
@@ -1094,7 +1106,9 @@ class Autopilot:
         if self.ge_law == 0.0 or self.ground_effect is None:
             return None
         W = np.zeros(6)
-        ge = self._ground_effect(Xl.tolist(), Xo.tolist(), self.eta_pred[3])
+        entry, xi_o = self._state_memo(Xl, Xo), self.eta_pred[3]
+        # (the step's eta_pred is the one at this state: its _eta has the forcing)
+        ge = entry.ge if entry.ge_xi is xi_o else self._ground_effect(entry.xl, entry.xo, xi_o)
         if ge is not None:
             W[self._i_w1_rel] = self.ge_law * ge[1] / self._dcw_al_w1
         return W

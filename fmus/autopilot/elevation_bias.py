@@ -34,6 +34,11 @@ DME_SIGMA = 2.29                    # m, DME noise and bias
 E_LIMIT = 3.0 * EL_BIAS_SIGMA
 #: samples whose residual is farther than this many sigmas from the fit are left out
 GATE = 5.0
+# the prior and the constant part of a sample's variance, worked out once (the same IEEE
+# operations as written out per sample)
+_PRIOR_C = 1.0 / (BARO_BIAS_SIGMA ** 2 + (DME_SIGMA * math.sin(6.0 * DEG)) ** 2)
+_PRIOR_E = 1.0 / EL_BIAS_SIGMA ** 2
+_BARO_NOISE_VAR = BARO_NOISE_SIGMA ** 2
 
 
 class ElevationBias:
@@ -45,9 +50,9 @@ class ElevationBias:
     def reset(self) -> None:
         # information matrix [[a, b], [b, d]] and vector (u, w): the prior, c ~ N(0, baro
         # bias^2 + (DME bias sin 6 deg)^2), e ~ N(0, EL_BIAS_SIGMA^2)
-        self.a = 1.0 / (BARO_BIAS_SIGMA ** 2 + (DME_SIGMA * math.sin(6.0 * DEG)) ** 2)
+        self.a = _PRIOR_C
         self.b = 0.0
-        self.d = 1.0 / EL_BIAS_SIGMA ** 2
+        self.d = _PRIOR_E
         self.u = self.w = 0.0
         self.c = 0.0
         self.e = 0.0
@@ -58,25 +63,27 @@ class ElevationBias:
         the baro altitude, d the horizontal distance to the elevation antenna, el the
         measured elevation; returns the elevation bias estimate, rad."""
         ce = math.cos(el)
-        g = d / (ce * ce)
-        r = h_mls - h_baro
-        s = math.sin(el)
-        var = BARO_NOISE_SIGMA ** 2 + (g * EL_NOISE_SIGMA) ** 2 + (DME_SIGMA * s) ** 2
-        if self.n and abs(r - self.c - g * self.e) > GATE * math.sqrt(var + self._fit_var(g)):
-            return self.e                   # an outlier of either sensor: not learnt from
-        k = 1.0 / var
-        self.a += k
-        self.b += k * g
-        self.d += k * g * g
-        self.u += k * r
-        self.w += k * g * r
-        det = self.a * self.d - self.b * self.b
-        self.c = (self.d * self.u - self.b * self.w) / det
-        self.e = min(max((self.a * self.w - self.b * self.u) / det, -E_LIMIT), E_LIMIT)
-        self.n += 1
-        return self.e
+        return self.update_at(h_mls - h_baro, d / (ce * ce), math.sin(el))
 
-    def _fit_var(self, g: float) -> float:
-        """Variance of the fit's prediction c + g e at g (the inverse information)."""
-        det = self.a * self.d - self.b * self.b
-        return (self.d - 2.0 * g * self.b + g * g * self.a) / det
+    def update_at(self, r: float, g: float, s: float) -> float:
+        """`update` on the sample's residual r = h_mls - h_baro, its sensitivity g = d / cos^2(El)
+        and sin(El) (the autopilot has g already)."""
+        var = _BARO_NOISE_VAR + (g * EL_NOISE_SIGMA) ** 2 + (DME_SIGMA * s) ** 2
+        a, b, d = self.a, self.b, self.d
+        if self.n:
+            # the residual against the sample's and the fit's prediction variance at g (the
+            # inverse information)
+            det = a * d - b * b
+            if abs(r - self.c - g * self.e) > GATE * math.sqrt(var + (d - 2.0 * g * b + g * g * a) / det):
+                return self.e               # an outlier of either sensor: not learnt from
+        k = 1.0 / var
+        self.a = a = a + k
+        self.b = b = b + k * g
+        self.d = d = d + k * g * g
+        self.u = u = self.u + k * r
+        self.w = w = self.w + k * g * r
+        det = a * d - b * b
+        self.c = (d * u - b * w) / det
+        self.e = e = min(max((a * w - b * u) / det, -E_LIMIT), E_LIMIT)
+        self.n += 1
+        return e

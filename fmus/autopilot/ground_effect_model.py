@@ -44,6 +44,11 @@ class GroundEffectModel:
         self.deps_dalpha = float(c["deps_dalpha"])
         self.bv2 = float(c["vortex_span"]) ** 2
         self.U0, self.g = float(U0), float(g)
+        # the CG height at and above which `increments` is None for every attitude: the
+        # reference point is h_cg + sin(theta) x_ref - cos(phi) cos(theta) z_ref, which can be
+        # no lower than h_cg - |x_ref| - |z_ref| (the 1 m covers the sums' rounding); the
+        # autopilot tests the state against it before any call (Autopilot._ground_effect)
+        self.h_cg_above = self.h_max + abs(self.x_ref) + abs(self.z_ref) + 1.0
         self.v_max = 2.0 * self.U0         # m/s, and below: the model's domain
         self.alpha_max = 0.5               # rad
 
