@@ -97,8 +97,8 @@ def test_the_md11_autopilot_is_designed_by_the_pipeline_and_stable():
     for axis in ("lateral", "longitudinal"):
         assert all(s["max_eig"] < 1.0 for s in g[axis]["filter"]["gains"].values())
     # no hand tuning: the default configuration's weights; md11_design.toml beside the data
-    # gives only the MD-11's measured touchdown pitch rise (docs/md11-data.md) and keeps the
-    # paper's filter, without the ground-effect model (docs/autopilot.md sec. 8.7)
+    # gives only the MD-11's measured touchdown pitch rise and the ground-effect model's
+    # feed-forward shares, measured on its campaign (docs/md11-data.md, docs/autopilot.md 8.7)
     import tomllib
 
     from steepland.design.pipeline import DEFAULT_CONFIG
@@ -106,9 +106,11 @@ def test_the_md11_autopilot_is_designed_by_the_pipeline_and_stable():
         default_aim = tomllib.load(f)["guidance"]["flare_aim_x"]
     assert g["guidance"]["flare_aim_x"] == default_aim
     over = tomllib.loads(aircraft_data.resolve("md11").with_name("md11_design.toml").read_text())
-    assert over == {"guidance": {"flare_touchdown_pitch_rise": 0.109},
-                    "longitudinal": {"filter": {"ground_effect_scale": 0.0}}}
-    assert "ground_effect" not in g
+    assert over == {"guidance": {"flare_touchdown_pitch_rise": 0.109,
+                                 "flare_ground_effect_feedforward": 1.25,
+                                 "flare_gust_turbulence_factor": 0.5},
+                    "longitudinal": {"filter": {"ground_effect_scale": 1.0}}}
+    assert g["ground_effect"]["scale"] == 1.0
     assert g["guidance"]["flare_touchdown_pitch_rise"] == 0.109
 
 
