@@ -36,7 +36,8 @@ The induced-drag factor is kept at or above 0 (reached only at h/b < 0.05 with s
 from __future__ import annotations
 
 import math
-from bisect import bisect_right
+
+from steepland.runtime.aircraft_data import ground_effect_factors
 
 #: vortex span over wing span for elliptic loading (Prandtl; McCormick)
 VORTEX_SPAN_RATIO = math.pi / 4.0
@@ -56,9 +57,7 @@ class GroundEffect:
         self.scale = g = float(scale)
         b = data["b"]
         self.b = b
-        grid = sorted(set(tables["kCLge"][0]) | set(tables["kCDge"][0]))
-        kcl = [_interp(tables["kCLge"], x) for x in grid]
-        kcd = [_interp(tables["kCDge"], x) for x in grid]
+        grid, kcl, kcd = ground_effect_factors(tables)
         # kCL - 1 and kCD - 1, scaled, at the grid points and their slopes to the next one
         self.xs = tuple(grid)
         self.cl = tuple(g * (k - 1.0) for k in kcl)
@@ -83,13 +82,3 @@ class GroundEffect:
                           tuple(zip(self.xs, self.cl, self.cl_slope, self.cd, self.cd_slope)),
                           self.bv2, 2.0 * self.h_max, self.deps_dalpha, g, -self.cm_tail)
 
-
-def _interp(table, x: float) -> float:
-    """A JSBSim table (linear, clamped at its ends) at x."""
-    xs, ys = table
-    if x <= xs[0]:
-        return float(ys[0])
-    if x >= xs[-1]:
-        return float(ys[-1])
-    i = bisect_right(xs, x) - 1
-    return ys[i] + (ys[i + 1] - ys[i]) * (x - xs[i]) / (xs[i + 1] - xs[i])

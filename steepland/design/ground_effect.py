@@ -17,8 +17,7 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
+from ..runtime.aircraft_data import ground_effect_factors
 from .models import DesignPoint
 
 
@@ -32,14 +31,13 @@ def ground_effect_constants(dp: DesignPoint, cfg: dict, tables: dict) -> dict | 
     if scale == 0.0:
         return None
     d = dp.data
-    grid = sorted(set(tables["kCLge"][0]) | set(tables["kCDge"][0]))
+    grid, kcl, kcd = ground_effect_factors(tables)     # (the aircraft FMU's grid and factors)
     b = float(d["b"])
     return {
         "scale": scale,
         "h_over_b": [float(x) for x in grid],
-        # (JSBSim's tables are linear and clamped at their ends, as np.interp)
-        "kcl_minus_1": [float(np.interp(x, *tables["kCLge"])) - 1.0 for x in grid],
-        "kcd_minus_1": [float(np.interp(x, *tables["kCDge"])) - 1.0 for x in grid],
+        "kcl_minus_1": [k - 1.0 for k in kcl],
+        "kcd_minus_1": [k - 1.0 for k in kcd],
         "b": b, "S": float(d["S"]), "cbar": float(d["cbar"]), "rho": dp.rho,
         "mass": float(d["mass"]), "Iyy": float(d["Iyy"]),
         "CL_0": float(d["CL_0"]), "CL_alpha": float(d["CL_alpha"]), "CD_k": float(d["CD_k"]),

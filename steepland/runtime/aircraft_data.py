@@ -29,6 +29,7 @@ from __future__ import annotations
 import difflib
 import math
 import tomllib
+from bisect import bisect_right
 from pathlib import Path
 
 DATA_DIR = Path(__file__).resolve().parent.parent / "data"
@@ -373,6 +374,26 @@ def load_tables(path=None) -> dict[str, tuple[tuple[float, ...], tuple[float, ..
         out[name] = (xs, ys)
     return out
 
+
+
+def table_value(table, x: float) -> float:
+    """A table (argument values, table values) at x: linear, clamped at its ends (JSBSim's)."""
+    xs, ys = table
+    if x <= xs[0]:
+        return float(ys[0])
+    if x >= xs[-1]:
+        return float(ys[-1])
+    i = bisect_right(xs, x) - 1
+    return ys[i] + (ys[i + 1] - ys[i]) * (x - xs[i]) / (xs[i + 1] - xs[i])
+
+
+def ground_effect_factors(tables) -> tuple[list[float], list[float], list[float]]:
+    """(h/b grid, kCLge, kCDge): both ground-effect tables on the union of their points, where
+    both are still exactly linear between neighbours; the aircraft FMU's model and the
+    autopilot's copy of it (steepland/design/ground_effect.py) are built from this one grid."""
+    grid = sorted(set(tables["kCLge"][0]) | set(tables["kCDge"][0]))
+    return (grid, [table_value(tables["kCLge"], x) for x in grid],
+            [table_value(tables["kCDge"], x) for x in grid])
 
 def load(path=None) -> dict[str, float]:
     """name -> value (SI) for every quantity and the [meta] design point
