@@ -313,6 +313,7 @@ class Autopilot:
         self.loc_y0 = 0.0                  # lateral offset at localizer capture (m)
         self.loc_y0dot = 0.0               # and its rate (m/s)
         self.loc_tau = math.nan            # capture path time constant (NaN: no path)
+        self.loc_tail = None               # (y0, y0dot, tau, the path's tail start) (_capture_z)
         self.parallel_logged = False       # the parallel-offset warning was given
         self.t_decrab = math.nan
         self.t_flare = math.nan
@@ -904,7 +905,11 @@ class Autopilot:
         curvature. `terms`: _capture_terms(e), if the caller has it (both calls of a step)."""
         U0 = self.U0
         y0, y0dot, tau = self.loc_y0, self.loc_y0dot, self.loc_tau
-        y_d, ydot_d, yddot_d = gd.localizer_capture_path(tc, y0, y0dot, tau)
+        # the tail's start is fixed by the capture: made once, for the capture it belongs to
+        tail = self.loc_tail
+        if tail is None or tail[0] != (y0, y0dot, tau):
+            tail = self.loc_tail = ((y0, y0dot, tau), gd.localizer_capture_tail_start(y0, y0dot, tau))
+        y_d, ydot_d, yddot_d = gd.localizer_capture_path(tc, y0, y0dot, tau, tail[1])
         U0_Vh, vbx, vbz, ct, st, b0 = terms or self._capture_terms(e)
         v = ydot_d / U0
         acc = yddot_d / U0

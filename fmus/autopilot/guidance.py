@@ -118,7 +118,14 @@ def _quadruple_pole(t: float, y: float, v: float, acc: float, jerk: float,
             (6.0 * c3 - 3.0 * a * ddP + 3.0 * a * a * dP - a * a * a * P) * f)
 
 
-def localizer_capture_path(t: float, y0: float, y0dot: float, tau: float) -> tuple[float, float, float]:
+def localizer_capture_tail_start(y0: float, y0dot: float, tau: float) -> tuple[float, float, float, float]:
+    """(offset, rate, acceleration, jerk) of localizer_capture_path at its tail's start,
+    LOC_TAIL_START tau after the capture: fixed by the capture, so its owner makes it once."""
+    return _quadruple_pole(LOC_TAIL_START * tau, y0, y0dot, 0.0, 0.0, tau)
+
+
+def localizer_capture_path(t: float, y0: float, y0dot: float, tau: float,
+                           tail: tuple | None = None) -> tuple[float, float, float]:
     """(offset, its rate, its acceleration) t seconds after the localizer capture on its
     path (an addition to the paper, whose law takes the offset and the heading error as it
     finds them at eq 111): y(t) = (y0 + b1 t + b2 t^2 + b3 t^3) exp(-t/tau), a quadruple pole,
@@ -128,12 +135,15 @@ def localizer_capture_path(t: float, y0: float, y0dot: float, tau: float) -> tup
     capture; the aircraft lagged it and then overbanked the path by 5-7 deg
     (docs/autopilot.md 7.6). From LOC_TAIL_START tau on, the tail: a faster quadruple pole
     continuing it (offset to jerk), so that the last metres do not take the polynomial's
-    slow decay (the 30 deg intercept's path was within 1 m only 31 s after the capture)."""
+    slow decay (the 30 deg intercept's path was within 1 m only 31 s after the capture).
+    `tail`: localizer_capture_tail_start(y0, y0dot, tau), if the caller keeps it."""
     t = max(t, 0.0)
     t1 = LOC_TAIL_START * tau
     if t <= t1:
         return _quadruple_pole(t, y0, y0dot, 0.0, 0.0, tau)[:3]
-    return _quadruple_pole(t - t1, *_quadruple_pole(t1, y0, y0dot, 0.0, 0.0, tau), LOC_TAIL_RATIO * tau)[:3]
+    if tail is None:
+        tail = localizer_capture_tail_start(y0, y0dot, tau)
+    return _quadruple_pole(t - t1, *tail, LOC_TAIL_RATIO * tau)[:3]
 
 
 def localizer_capture_time_constant(y0: float, y0dot: float, accel_max: float) -> float:
