@@ -162,7 +162,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fc30628f0b8496f1bcdd497a0ce86f1dd456c0870e73ac11bdfa827ee62ddcf3",
-    "autopilot": "15451d389c737db2b8780a4df40b10dd0eabd9fb8eb616a8c28877256803d860",
+    "autopilot": "c68c35bff0d3235f7b0869fa45f0c6f5a4c4568c4168fba4961e4eed5097c5f1",
     "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
     "wind": "769b736c37a8aa6f730e642a25ebb939d48cc0f2705195a611f1ccf3b5e468b1",
 }

@@ -161,14 +161,15 @@ class _StateMemo:
     as lists of Python floats (tolist is one C call; numpy scalars read one by one cost more
     than the arithmetic on them), and, once computed, its velocity / U0 (from _eta), its
     estimates (_estimates), the wind states' u' (_wind_u), and the ground-effect forcing
-    (_eta) with the steady-wind xi it was computed with."""
+    (_eta) with the steady-wind xi it was computed with, and the throttle lever
+    (_throttle_lever)."""
 
-    __slots__ = ("Xl", "Xo", "xl", "xo", "vel", "est", "wind_u", "ge", "ge_xi")
+    __slots__ = ("Xl", "Xo", "xl", "xo", "vel", "est", "wind_u", "ge", "ge_xi", "lever")
 
     def __init__(self, Xl, Xo):
         self.Xl, self.Xo = Xl, Xo
         self.xl, self.xo = Xl.tolist(), Xo.tolist()
-        self.vel = self.est = self.wind_u = self.ge = self.ge_xi = None
+        self.vel = self.est = self.wind_u = self.ge = self.ge_xi = self.lever = None
 
 
 class Autopilot:
@@ -1099,7 +1100,7 @@ class Autopilot:
         if self.vert_mode >= gd.VERT_FLARE:
             u = u + self.flare_ctl.gust_command(self.dHw_lon, Xo[9:15], self._flare_ground_effect(Xl, Xo))
             u[0] += self.long_elevator
-            u[2] = self.flare_ctl.throttle_rate(float(u[2]), self.ac["throttle_design"] + float(Xo[7]) - self.ac["throttle_min"])
+            u[2] = self.flare_ctl.throttle_rate(float(u[2]), self._throttle_lever(Xl, Xo) - self.ac["throttle_min"])
         return u
 
     def _flare_ground_effect(self, Xl, Xo) -> np.ndarray | None:
@@ -1118,6 +1119,14 @@ class Autopilot:
             W[self._i_w1_rel] = self.ge_law * ge[1] / self._dcw_al_w1
         return W
 
+    def _throttle_lever(self, Xl, Xo) -> float:
+        """The throttle lever position of the state (throttle_design + its throttle state),
+        once per state a step: the flare's throttle law and _limit both read it."""
+        entry = self._state_memo(Xl, Xo)
+        if entry.lever is None:
+            entry.lever = self._limits[9] + entry.xo[7]
+        return entry.lever
+
     def _limit(self, ul, uo, Xl, Xo):
         """Actuator limits, applied to the commands before the filters see them (so the
         filters' actuator states follow what the aircraft does)."""
@@ -1130,10 +1139,9 @@ class Autopilot:
         dR = Xl[6].item()
         rud = _rate_within(rud, rud_rate, -rud_max - dR, rud_max - dR, T)
         ele = min(max(ele, ele_min), ele_max)
-        x_thr, x_stab = Xo[7:9].tolist()                 # (the throttle and stabilizer states)
-        ds = stab_0 + x_stab
+        ds = stab_0 + Xo[8].item()                       # (the stabilizer state)
         stab = _rate_within(stab, stab_rate, stab_min - ds, stab_max - ds, T)
-        th = thr_0 + x_thr
+        th = self._throttle_lever(Xl, Xo)
         thr = _rate_within(thr, thr_rate, thr_min - th, thr_max - th, T)
         return np.array([ail, rud]), np.array([ele, stab, thr])
 
