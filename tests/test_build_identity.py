@@ -144,6 +144,16 @@ The autopilot's for issue 15 (session 21, round 3), code changed, outputs not: t
 model skipped above the CG height where no attitude reaches its tables (one comparison a state),
 the flare's forcing from the state's memo, the elevation-bias fit on locals and its constants
 made once: benchmarks/autopilot_step.py --baseline 9efc194: 0 values differ; the touchdown unchanged.
+The autopilot's for issue 15 (session 22), code changed, outputs not: the localizer capture
+path's tail start made once per capture, the throttle lever once per state (benchmarks/
+autopilot_step.py --baseline e2e1ea4: 0 values differ); the touchdown unchanged.
+The autopilot's and the touchdown re-recorded for a deliberate change of rounding only (issue
+15, session 22): eq 109's fused product takes the desired path's zeta = zdot - A z folded into
+its gain matrix (Autopilot._fused_law) instead of forming zeta first. The old pin was time
+110.34697372090591, x_rwy 397.17684905300996, y_rwy 0.219987555503979, sink_rate
+0.6701232921929199, theta 0.1065745837352006, phi 0.03471124399332735, psi
+0.007380851423701195: x_rwy moved by 1.1e-12 m, every other value by less than 1e-13
+(tests/test_filter_fusion.py bounds the difference over a whole landing).
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -162,20 +172,20 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fc30628f0b8496f1bcdd497a0ce86f1dd456c0870e73ac11bdfa827ee62ddcf3",
-    "autopilot": "c68c35bff0d3235f7b0869fa45f0c6f5a4c4568c4168fba4961e4eed5097c5f1",
+    "autopilot": "0b4592536fab8530c4faecd2f850e55030195bde8a0d8aabf081aad9265e744f",
     "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
     "wind": "769b736c37a8aa6f730e642a25ebb939d48cc0f2705195a611f1ccf3b5e468b1",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.34697372090591,
-    "x_rwy": 397.17684905300996,
-    "y_rwy": 0.219987555503979,
-    "sink_rate": 0.6701232921929199,
-    "theta": 0.1065745837352006,
-    "phi": 0.03471124399332735,
-    "psi": 0.007380851423701195,
+    "time": 110.34697372090585,
+    "x_rwy": 397.1768490530089,
+    "y_rwy": 0.2199875555039709,
+    "sink_rate": 0.6701232921929181,
+    "theta": 0.1065745837352003,
+    "phi": 0.034711243993327756,
+    "psi": 0.007380851423701201,
 }
 
 

@@ -1,7 +1,8 @@
 """The filters' fused products (fmus/autopilot/filters.py: [Phi | Gamma | Psi] [X; u; eta] as one
 matrix product, [C | D_u] [X; u] for the predicted measurement) and the law's
 (fmus/autopilot/autopilot.py: Autopilot._feedback, -[He | Hw | Hz | Hzeta] [x - z; W; z;
-zeta - eta] for eq 109, and Autopilot._equilibrium's one product) against the same equations
+zeta - eta] for eq 109 with zeta = zdot - A z folded in (Autopilot._fused_law, since issue 15's
+session 22), and Autopilot._equilibrium's one product) against the same equations
 written as the paper's separate products. One product rounds its sum differently from four
 products and three additions, so the two differ in the last bits; these tests bound that
 difference, per call and over a whole closed-loop landing. The landing test also bounds the
@@ -42,9 +43,18 @@ def _separate_update(f, y, valid, u_prev, gain_set):
     return f.Xbar
 
 
-def _separate_feedback(ap, axis, x, z, W, zeta, eta):
-    L = ap.law_l if axis == "lat" else ap.law_g
-    return -L["He"] @ (np.asarray(x) - z) - L["Hw"] @ W - L["Hz"] @ z - L["Hzeta"] @ (zeta - np.asarray(eta))
+def _separate_feedback(ap, axis, x, W, z, zdot, eta):
+    """Eq 109 as the paper writes it: zeta = zdot - A z, then -He (x - z) - Hw W - Hz z -
+    Hzeta (zeta - eta), the longitudinal state and path less the trim (sec. 8.6), the heading
+    hold's zeta rows 2 and 5 equal to eta's."""
+    lat = axis.startswith("lat")
+    L = ap.law_l if lat else ap.law_g
+    x, W, z, zdot, eta = (np.asarray(v, float) for v in (x, W, z, zdot, eta))
+    zeta = zdot - (L["A"] if lat else L["Az"]) @ z
+    if axis == "lat_hold":
+        zeta[2], zeta[5] = eta[2], eta[5]
+    xt = np.zeros(7) if lat else ap.x_trim3
+    return -L["He"] @ ((x - xt) - (z - xt)) - L["Hw"] @ W - L["Hz"] @ (z - xt) - L["Hzeta"] @ (zeta - eta)
 
 
 def _numpy_moving_path(ap, z, z1):
@@ -52,7 +62,7 @@ def _numpy_moving_path(ap, z, z1):
     zdot = [(b - a) / ap.T for a, b in zip(z, z1)]
     p, r = (ap.K_rates @ np.array(zdot[:2])).tolist()
     zdot[3] = zdot[4] = 0.0
-    return np.array([z[0], z[1], z[2], p, r, z[5], z[6]]), np.array(zdot)
+    return [z[0], z[1], z[2], p, r, z[5], z[6]], zdot
 
 
 def _separate_equilibrium(ap, u_d, hdot6, W, eta3):
@@ -78,22 +88,21 @@ def test_fused_products_equal_the_separate_ones_to_rounding(axis):
     assert 0.0 < worst < 1e-13, worst
 
 
-@pytest.mark.parametrize("axis", ["lat", "lon"])
+@pytest.mark.parametrize("axis", ["lat", "lat_hold", "lon"])
 def test_fused_law_products_equal_the_separate_ones_to_rounding(axis):
-    """eq 109's products and the equilibrium's, at random unit-sized states (the x, z and
-    zeta of a list or an array, as the law passes them): the fused and the separate
-    products differ, by ulps of the gains' size."""
+    """eq 109's products and the equilibrium's, at random unit-sized states (lists of floats,
+    as the law passes them): the fused and the separate products differ, by ulps of the
+    gains' size."""
     ap = Autopilot()
     rng = np.random.default_rng(109)
-    n = 7 if axis == "lat" else 8
+    n = 7 if axis.startswith("lat") else 8
     worst = worst_eq = 0.0
     gain = float(np.max(np.abs(ap._law_fused[axis])))
     for _ in range(200):
-        x, z, zeta, eta = (rng.normal(size=n) for _ in range(4))
+        x, z, zdot, eta = (rng.normal(size=n).tolist() for _ in range(4))
         W = rng.normal(size=6)
-        for xs, etas in ((x, eta), (x.tolist(), eta.tolist())):
-            got = ap._feedback(axis, xs, z, W, zeta, etas)
-            worst = max(worst, float(np.max(np.abs(got - _separate_feedback(ap, axis, xs, z, W, zeta, etas)))))
+        got = ap._feedback(axis, x, W.tolist(), z, zdot, eta)
+        worst = max(worst, float(np.max(np.abs(got - _separate_feedback(ap, axis, x, W, z, zdot, eta)))))
         u_d, hdot6, e3 = float(rng.normal()), float(rng.normal()), rng.normal(size=8).tolist()
         got = ap._equilibrium(u_d, hdot6, W, e3)
         worst_eq = max(worst_eq, float(np.max(np.abs(got - _separate_equilibrium(ap, u_d, hdot6, W, e3)))))

@@ -234,11 +234,13 @@ class Autopilot:
         ll, lg = g["lateral"]["law"], g["longitudinal"]["law"]
         self.law_l = {k: _a(ll[k]) for k in ("He", "Hw", "Hz", "Hzeta", "A")}
         self.law_g = {k: _a(lg[k]) for k in ("He", "Hw", "Hz", "Hzeta", "A", "Az")}
-        # eq 109's four gain products as one per axis (_feedback): a numpy call costs more
-        # than these 2- and 3-row products (the sum rounds differently from four products
-        # and three additions, by ulps: tests/test_filter_fusion.py bounds it)
-        self._law_fused = {axis: -np.hstack([law[k] for k in ("He", "Hw", "Hz", "Hzeta")])
-                           for axis, law in (("lat", self.law_l), ("lon", self.law_g))}
+        # eq 109 as one product per axis (_feedback), the desired path's zeta = zdot - A z
+        # folded in: a numpy call costs more than these 2- and 3-row products (the sum rounds
+        # differently from the separate products and sums, by ulps: tests/test_filter_fusion.py
+        # bounds it)
+        self._law_fused = {"lat": self._fused_law(self.law_l, self.law_l["A"], np.zeros(7)),
+                           "lat_hold": self._fused_law(self.law_l, self.law_l["A"], np.zeros(7), (2, 5)),
+                           "lon": self._fused_law(self.law_g, self.law_g["Az"], self.x_trim3)}
         self.Aw_lon = _a(lg["Aw"])
         self.Cw9 = _a(g["longitudinal"]["Cw9"])
         self._cw9_u, self._cw9_a = self.Cw9[0], self.Cw9[1]     # (the rows' views: the same products)
@@ -293,6 +295,16 @@ class Autopilot:
         self.el_bias = ElevationBias()
         self.reset()
 
+    @staticmethod
+    def _fused_law(law: dict, A: np.ndarray, z_trim: np.ndarray, no_zeta=()) -> np.ndarray:
+        """K of eq 109 as _feedback applies it: -He (x - z) - Hw W - Hz (z - z_trim) - Hzeta
+        (zdot - A z - eta) = K [x; W; z; zdot; eta; 1], K = [-He | -Hw | He - Hz + Hzeta A |
+        -Hzeta | Hzeta | Hz z_trim]; the rows no_zeta of zeta - eta left out (0)."""
+        He, Hw, Hz = law["He"], law["Hw"], law["Hz"]
+        Hzeta = law["Hzeta"].copy()
+        Hzeta[:, list(no_zeta)] = 0.0
+        return np.hstack([-He, -Hw, He - Hz + Hzeta @ A, -Hzeta, Hzeta, (Hz @ z_trim)[:, None]])
+
     # ---- state --------------------------------------------------------------------------
 
     def reset(self) -> None:
@@ -337,8 +349,8 @@ class Autopilot:
         self.bad: dict[str, str] = {}      # input -> reason, while it is bad
         self.warnings: list[str] = []
         self.notes: list[str] = []         # mode changes (logged with status ok)
-        self.z_lat = np.zeros(7)
-        self.z_lon = np.zeros(8)
+        self.z_lat = [0.0] * 7              # the desired states of the last law (lists of floats)
+        self.z_lon = [0.0] * 8
         k = float(self.params["innovation_gate_sigma"])
         on, k = k > 0.0, k or GATE_SIGMA
         self.lat.gate = InnovationGate("lateral", self.lat.meas, _LAT_CH, self._gate_sd[0], k, on)
@@ -407,8 +419,8 @@ class Autopilot:
                 e_o[3] += ge[2]
         return e_l, e_o, xi_l, xi_o
 
-    def _x3d(self, Xo) -> list:
-        x = Xo[:9].tolist()                         # (Python floats: the same sums as numpy's scalars)
+    def _x3d(self, xo: list) -> list:
+        x = xo                                      # (Python floats: the same sums as numpy's scalars)
         return [x[0], x[1], x[2], x[3], x[5] + self.tan_g0 * x[4], x[6], x[7], x[8]]
 
     def _read(self, m) -> tuple[dict, dict]:
@@ -936,7 +948,7 @@ class Autopilot:
             phi = math.atan(U0_Vh * psi_dot / g)
         return [phi, psi, beta, 0.0, 0.0, y_d / U0, 0.0]
 
-    def _moving_path(self, z: list, z1: list) -> tuple[np.ndarray, np.ndarray]:
+    def _moving_path(self, z: list, z1: list) -> tuple[list, list]:
         """(z, z') of a desired lateral path known at this sample (z) and the next (z1), as
         lists of floats: the desired roll and yaw rates from (phi', psi') by eqs 4-5
         inverted. On floats: the difference quotient is numpy's element-wise subtraction and
@@ -948,7 +960,7 @@ class Autopilot:
         (k_pf, k_pp), (k_rf, k_rp) = self._k_rates
         p, r = k_pf * zdot[0] + k_pp * zdot[1], k_rf * zdot[0] + k_rp * zdot[1]
         zdot[3] = zdot[4] = 0.0
-        return np.array([z[0], z[1], z[2], p, r, z[5], z[6]]), np.array(zdot)
+        return [z[0], z[1], z[2], p, r, z[5], z[6]], zdot
 
     def _decrab_z(self, s: float, e: dict, wx: float, wy: float) -> list:
         U0 = self.U0
@@ -962,27 +974,29 @@ class Autopilot:
         phi = min(max(k_phi * b, -lim), lim)
         return [phi, psi, beta, 0.0, 0.0, 0.0, k_dR * b]
 
-    def _lateral_path(self, t: float, Xl, Xo) -> tuple[np.ndarray, np.ndarray]:
+    def _lateral_path(self, t: float, Xl, Xo) -> tuple[list, list]:
+        """The desired lateral state z and its rate zdot (lists of floats; the law takes zeta =
+        zdot - A z from them, _fused_law)."""
         e = self._estimates(Xl, Xo)
         wx, wy = self._winds(Xl, Xo)
-        A = self.law_l["A"]
         if self.lat_mode == gd.LAT_ARMED:
             # heading hold: wings level at the held heading; neither the lateral position
             # nor the sideslip is a goal yet (their desired values move with the estimates,
             # so that neither He nor zeta acts on them): the steady-wind estimate that a
             # sideslip goal would need is still converging (up to 10 m/s off in a 25 kt
-            # head wind, and the aileron then went to its stop)
-            z = np.array([0.0, self.psi_hold, float(Xl[2]), 0.0, 0.0, float(Xl[5]), 0.0])
-            zdot = np.zeros(7)
-            zdot[2], zdot[5] = float(A[2].dot(z)), float(A[5].dot(z))
+            # head wind, and the aileron then went to its stop); zeta's rows 2 and 5 are the
+            # law's (_lateral_law)
+            xl = self._state_memo(Xl, Xo).xl
+            z = [0.0, self.psi_hold, xl[2], 0.0, 0.0, xl[5], 0.0]
+            zdot = [0.0] * 7
         elif self.lat_mode != gd.LAT_DECRAB and math.isfinite(self.loc_tau):
             tc = t - self.t_engage_lat
             k = self._capture_terms(e)
             z, zdot = self._moving_path(self._capture_z(tc, e, wx, wy, k), self._capture_z(tc + self.T, e, wx, wy, k))
         elif self.lat_mode != gd.LAT_DECRAB:
             psi, beta = self._crab(e, wx, wy)
-            z = np.array([0.0, psi, beta, 0.0, 0.0, 0.0, 0.0])
-            zdot = np.zeros(7)
+            z = [0.0, psi, beta, 0.0, 0.0, 0.0, 0.0]
+            zdot = [0.0] * 7
         else:
             # the fraction of the crab removed, limited so that the bank stays within the limit
             beta_a1 = -wy / self.U0
@@ -993,10 +1007,11 @@ class Autopilot:
             s1 = min(gd.decrab_fraction(t + T - self.t_decrab, self.decrab_tau, self.decrab_easy), s_max)
             z, zdot = self._moving_path(self._decrab_z(s0, e, wx, wy), self._decrab_z(s1, e, wx, wy))
         self.z_lat = z
-        return z, zdot - A.dot(z)
+        return z, zdot
 
     def _vertical_path(self, t: float, Xl, Xo):
-        """Desired path of the 3D longitudinal law: (z, zeta) of eqs 114-121."""
+        """Desired path of the 3D longitudinal law: (z, zdot) of eqs 114-121 (lists of floats;
+        the law takes zeta = zdot - Az z from them, _fused_law)."""
         e = self._estimates(Xl, Xo)
         U0 = self.U0
         x, xdot = e["x"], e["vx"]
@@ -1040,13 +1055,13 @@ class Autopilot:
         e3 = self.kin.eta3d(self.eta_pred[1])
         th_d, _, d_T, d_s = self._equilibrium(z2, z5dot, Wo, e3).tolist()
         a_d = self.kin.alpha_for_path(e["phi"], self.theta0 + th_d, e["psi"], z2, e["beta"], gam)  # eq 117
-        z = np.array([th_d, z2, a_d, q_d, z5, d_T, d_T * self._eq_S62, d_s])
-        zdot = np.array([q_d, z2dot, 0.0, 0.0, z5dot, 0.0, 0.0, 0.0])
+        z = [th_d, z2, a_d, q_d, z5, d_T, d_T * self._eq_S62, d_s]
+        zdot = [q_d, z2dot, 0.0, 0.0, z5dot, 0.0, 0.0, 0.0]
         self.z_lon = z
-        return z, zdot - self.law_g["Az"].dot(z)                              # zeta (eq 120 for row 5)
+        return z, zdot                                                      # (eq 120 for row 5)
 
     def _lateral_law(self, t, Xl, Xo) -> np.ndarray:
-        z, zeta = self._lateral_path(t, Xl, Xo)
+        z, zdot = self._lateral_path(t, Xl, Xo)
         # the law's eta (eq 109's zeta - eta): the paper's terms only, the position row's
         # kinematics and the steady-wind projection D xi. The exact Euler-rate, gravity and
         # second-order force terms of the phi, psi and beta rows (eq 93's extension, kept in
@@ -1058,24 +1073,24 @@ class Autopilot:
         xi_b = self.eta_pred[2][0]
         D0 = self.kin.D_lat0
         eta[0], eta[1], eta[2] = D0[0] * xi_b, D0[1] * xi_b, D0[2] * xi_b
-        eta = np.asarray(eta)
-        if self.lat_mode == gd.LAT_ARMED:
-            # heading hold: sideslip and offset are not goals, so their rows' disturbances
-            # (the steady-wind projection and the position row's kinematics, both from a
-            # steady-wind estimate that is still converging: a 24 kt head wind read as
-            # 53 kt at 15 s) are not fed forward either; fed forward, they put the aileron
-            # at its stop and rolled the aircraft 23 deg off the held heading
-            zeta[2], zeta[5] = eta[2], eta[5]
-        return self._feedback("lat", Xl[:7], z, Xl[7:13], zeta, eta)
+        # heading hold: sideslip and offset are not goals, so their rows' disturbances (the
+        # steady-wind projection and the position row's kinematics, both from a steady-wind
+        # estimate that is still converging: a 24 kt head wind read as 53 kt at 15 s) are not
+        # fed forward either (zeta - eta = 0 there: "lat_hold"); fed forward, they put the
+        # aileron at its stop and rolled the aircraft 23 deg off the held heading
+        xl = self._state_memo(Xl, Xo).xl
+        return self._feedback("lat_hold" if self.lat_mode == gd.LAT_ARMED else "lat",
+                              xl[:7], xl[7:13], z, zdot, eta)
 
-    def _feedback(self, axis: str, x, z, W, zeta, eta) -> np.ndarray:
-        """Eq 109's gain products, -He (x - z) - Hw W - Hz z - Hzeta (zeta - eta), as one:
-        -[He | Hw | Hz | Hzeta] [x - z; W; z; zeta - eta]. What z, zeta and eta hold, in
-        which mode, is the law's (above); only the products are fused here."""
-        return self._law_fused[axis].dot(np.concatenate((x - z, W, z, zeta - eta)))
+    def _feedback(self, axis: str, x: list, W: list, z: list, zdot: list, eta: list) -> np.ndarray:
+        """Eq 109, -He (x - z) - Hw W - Hz (z - z_trim) - Hzeta (zeta - eta) with zeta = zdot -
+        A z, as one product (_fused_law) on [x; W; z; zdot; eta; 1] (lists of floats). What z,
+        zdot and eta hold, in which mode, is the law's (above); only the products are fused
+        here."""
+        return self._law_fused[axis].dot(np.array([*x, *W, *z, *zdot, *eta, 1.0]))
 
     def _longitudinal_law(self, t, Xl, Xo) -> np.ndarray:
-        z, zeta = self._vertical_path(t, Xl, Xo)
+        z, zdot = self._vertical_path(t, Xl, Xo)
         # the law's eta: the paper's terms only, as in the lateral law (eq 109 with eqs 30-33,
         # 56): the position rows' kinematics and the steady-wind projection D xi. The exact
         # Euler-rate, gravity and second-order force terms of the theta, u, alpha and q rows
@@ -1088,15 +1103,15 @@ class Autopilot:
         E0, E1 = self.kin.D_lon0, self.kin.D_lon1
         for i in range(4):
             eta[i] = E0[i] * xi_u + E1[i] * xi_a
-        eta = np.asarray(self.kin.eta3d(eta))
-        x3 = self._x3d(Xo)
+        eta = self.kin.eta3d(eta)
+        xo = self._state_memo(Xl, Xo).xo
+        x3 = self._x3d(xo)
         # the law about this mass's trim (sec. 8.6): the design problem, its state and path
         # less the trim (the h_gs row has no u', delta_T or delta_th term, so its eta is the
         # same). About the design mass's origin with the trim's force as forcing instead, Hzeta
         # turned it into a steady elevator and throttle rate (-0.18 rad, +0.32 rad/s at 48 t
-        # on the path): the speed ran 8 m/s above V_app
-        xt = self.x_trim3
-        u = self._feedback("lon", x3 - xt, z - xt, Xo[9:15], zeta, eta)
+        # on the path): the speed ran 8 m/s above V_app (x_trim3 in _fused_law's "lon")
+        u = self._feedback("lon", x3, xo[9:15], z, zdot, eta)
         if self.vert_mode >= gd.VERT_FLARE:
             u = u + self.flare_ctl.gust_command(self.dHw_lon, Xo[9:15], self._flare_ground_effect(Xl, Xo))
             u[0] += self.long_elevator
@@ -1194,7 +1209,7 @@ class Autopilot:
         u1 = 1.0 + u_a
         p_s, r_s = xl[3], xl[4]
         b_phi, b_theta, b_fx, b_fy, b_fz, b_baro, b_radar = c.biases(xl, xo)
-        z_lat = self.z_lat.tolist()
+        z_lat = self.z_lat
         o.update(
             x_est=e["x"], y_est=e["y"], height_est=e["h"],
             height_main_gear_est=e["h"] - self.kin.gear_offset(e["phi"], e["theta"]),
