@@ -154,6 +154,11 @@ its gain matrix (Autopilot._fused_law) instead of forming zeta first. The old pi
 0.6701232921929199, theta 0.1065745837352006, phi 0.03471124399332735, psi
 0.007380851423701195: x_rwy moved by 1.1e-12 m, every other value by less than 1e-13
 (tests/test_filter_fusion.py bounds the difference over a whole landing).
+Again for the filters' usual measurement update (every channel valid, none rejected by the
+gate) as one product for nu and X- (filters.py): the pin before was time 110.34697372090585,
+x_rwy 397.1768490530089, y_rwy 0.2199875555039709, sink_rate 0.6701232921929181, theta
+0.1065745837352003, phi 0.034711243993327756, psi 0.007380851423701201; against main's
+(e2e1ea4) above, x_rwy moved by 1.3e-12 m, y_rwy by 4.2e-13 m, the others by less than 4e-13.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -172,20 +177,20 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fc30628f0b8496f1bcdd497a0ce86f1dd456c0870e73ac11bdfa827ee62ddcf3",
-    "autopilot": "0b4592536fab8530c4faecd2f850e55030195bde8a0d8aabf081aad9265e744f",
+    "autopilot": "21353653ea1f0b5ca0394a45630ca7b2d99be1d87af01514d848e6c5aeef3dcb",
     "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
     "wind": "769b736c37a8aa6f730e642a25ebb939d48cc0f2705195a611f1ccf3b5e468b1",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.34697372090585,
-    "x_rwy": 397.1768490530089,
-    "y_rwy": 0.2199875555039709,
-    "sink_rate": 0.6701232921929181,
-    "theta": 0.1065745837352003,
-    "phi": 0.034711243993327756,
-    "psi": 0.007380851423701201,
+    "time": 110.34697372090612,
+    "x_rwy": 397.17684905301127,
+    "y_rwy": 0.2199875555035607,
+    "sink_rate": 0.6701232921929501,
+    "theta": 0.10657458373520143,
+    "phi": 0.034711243993326826,
+    "psi": 0.007380851423701562,
 }
 
 

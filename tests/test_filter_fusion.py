@@ -3,8 +3,9 @@ matrix product, [C | D_u] [X; u] for the predicted measurement) and the law's
 (fmus/autopilot/autopilot.py: Autopilot._feedback, -[He | Hw | Hz | Hzeta] [x - z; W; z;
 zeta - eta] for eq 109 with zeta = zdot - A z folded in (Autopilot._fused_law, since issue 15's
 session 22), and Autopilot._equilibrium's one product) against the same equations
-written as the paper's separate products. One product rounds its sum differently from four
-products and three additions, so the two differ in the last bits; these tests bound that
+written as the paper's separate products. The usual measurement update too (filters.py: nu and
+X- = X + F nu out of one product, since issue 15's session 22). One product rounds its sum
+differently from four products and three additions, so the two differ in the last bits; these tests bound that
 difference, per call and over a whole closed-loop landing. The landing test also bounds the
 desired lateral path's 2x2 rate product (Autopilot._moving_path), a Python sum instead of
 numpy's product since issue 15's session 20."""
@@ -86,6 +87,42 @@ def test_fused_products_equal_the_separate_ones_to_rounding(axis):
             worst = max(worst, float(np.max(np.abs(got - ref))))
     # O(1) states and inputs: the two roundings of 40-term sums differ by a few ulps
     assert 0.0 < worst < 1e-13, worst
+
+
+@pytest.mark.parametrize("axis", ["lat", "lon"])
+def test_fused_update_equals_the_separate_one_to_rounding(axis):
+    """The usual update (every channel valid) as one product for nu and X-, against nu first
+    and X + F nu after, in every gain set: the same to ulps, nu 0 on the channels a set leaves
+    out; and with a channel the gate rejects, that channel's nu 0 and X- = X + F nu."""
+    f = getattr(Autopilot(), axis)
+    rng = np.random.default_rng(87)
+    n, m, k = len(f.states), len(f.meas), f.Gamma.shape[1]
+    worst = 0.0
+    for gs in f.gains:
+        f.gate = None
+        for _ in range(100):
+            X, y, u = rng.normal(size=n), rng.normal(size=m), rng.normal(size=k)
+            f.X = X
+            got, nu = f.update(y, [True] * m, u, gs).copy(), f.nu.copy()
+            f.X = X
+            ref = _separate_update(f, y, [True] * m, u, gs)
+            worst = max(worst, float(np.max(np.abs(got - ref))), float(np.max(np.abs(nu - f.nu))))
+            assert all(nu[i] == 0.0 for i in range(m) if not f.used[gs][i])
+
+        class Rejecting:                        # a gate that rejects the first used channel
+            def screen(self, nu, mask, gain_set):
+                out = list(mask)
+                out[out.index(True)] = False
+                return out
+        f.gate = Rejecting()
+        f.X = X
+        got = f.update(y, [True] * m, u, gs)
+        i = f.used[gs].tolist().index(True)
+        assert f.nu[i] == 0.0
+        assert np.allclose(got, X + f.gains[gs] @ f.nu, rtol=0.0, atol=1e-13)
+    # unit-sized states and measurements: ulps of the largest entry (52 to 95 here)
+    size = max(float(np.max(np.abs(M))) for M in f._update_matrix.values())
+    assert 0.0 < worst < 1e-13 * size, (worst, size)
 
 
 @pytest.mark.parametrize("axis", ["lat", "lat_hold", "lon"])

@@ -49,6 +49,17 @@ class AxisFilter:
         self.gains = {name: np.asarray(gs["F"], float) for name, gs in f["gains"].items()}
         self.used = {name: np.array([m in gs["meas_used"] for m in self.meas]) for name, gs in f["gains"].items()}
         self._used_lists = {name: used.tolist() for name, used in self.used.items()}
+        # the usual update (every channel valid, none rejected by the gate) as one product
+        # per gain set, [nu; X-] = [-C | -D_u | I; I - F C | -F D_u | F] [X; u_prev; y], F's
+        # columns of the channels the set leaves out zeroed (their nu is 0); it rounds
+        # differently from nu first and X + F nu after, by ulps (tests/test_filter_fusion.py)
+        m, n = len(self.meas), len(self.states)
+        self._update_matrix = {}
+        for name, F in self.gains.items():
+            Fu = F * self.used[name]
+            self._update_matrix[name] = np.vstack([np.hstack([-self.C, -self.Du, np.eye(m)]),
+                                                   np.hstack([np.eye(n) - Fu @ self.C, -Fu @ self.Du, Fu])])
+        self._unused = {name: [i for i, u in enumerate(used) if not u] for name, used in self._used_lists.items()}
         n = len(self.states)
         self.X = np.zeros(n)       # X^_k: the prediction for the current sample
         self.Xbar = np.zeros(n)    # X-_k: the filtered estimate
@@ -74,23 +85,35 @@ class AxisFilter:
     def update(self, y: np.ndarray, valid, u_prev: np.ndarray, gain_set: str) -> np.ndarray:
         """Measurement update (eqs 87, 90-92); returns the filtered estimate X-_k. valid: one
         bool per channel (a list or an array)."""
-        nu = y - self._meas_matrix.dot(np.concatenate((self.X, u_prev)))
-        # the mask and the zeroing on Python lists: 6 to 10 channels, where numpy's per-call
-        # cost is more than the work (the list's selection is np.where's, value for value)
         used = self._used_lists[gain_set]
         if type(valid) is list and all(valid):
-            mask = used                     # (every channel valid: the gain set's; screen copies it)
+            # every channel valid (the usual step): nu and X- out of one product, X- kept
+            # unless the gate rejects a channel
+            m = len(used)
+            r = self._update_matrix[gain_set].dot(np.concatenate((self.X, u_prev, y)))
+            nu = r[:m]
+            mask = used if self.gate is None else self.gate.screen(nu.tolist(), used, gain_set)
+            for i in self._unused[gain_set]:
+                nu[i] = 0.0
+            if mask == used:
+                self.nu, self.Xbar = nu, r[m:]
+                return self.Xbar
+            for i, k in enumerate(mask):        # (rejected by the gate: X + F nu below)
+                if not k:
+                    nu[i] = 0.0
         else:
+            nu = y - self._meas_matrix.dot(np.concatenate((self.X, u_prev)))
+            # the mask and the zeroing on Python lists: 6 to 10 channels, where numpy's per-call
+            # cost is more than the work (the list's selection is np.where's, value for value)
             mask = [bool(a) and b for a, b in zip(valid.tolist() if hasattr(valid, "tolist") else valid, used)]
-        if self.gate is not None:
-            nu_l = nu.tolist()
-            mask = self.gate.screen(nu_l, mask, gain_set)
-            if not all(mask):
-                for i, k in enumerate(mask):    # (nu is this call's own array: zeroed in place)
-                    if not k:
-                        nu[i] = 0.0
-        elif not all(mask):
-            nu = np.where(mask, nu, 0.0)
+            if self.gate is not None:
+                mask = self.gate.screen(nu.tolist(), mask, gain_set)
+                if not all(mask):
+                    for i, k in enumerate(mask):    # (nu is this call's own array: zeroed in place)
+                        if not k:
+                            nu[i] = 0.0
+            elif not all(mask):
+                nu = np.where(mask, nu, 0.0)
         self.nu = nu
         self.Xbar = self.X + self.gains[gain_set].dot(nu)
         return self.Xbar
