@@ -156,6 +156,12 @@ def _a(x) -> np.ndarray:
     return np.asarray(x, dtype=float)
 
 
+def _floats(values: list) -> np.ndarray:
+    """The array of a list of floats: np.fromiter with its length skips np.array's type
+    discovery (1.3 against 2.5 us for the law's 39 values, numpy 2.4), the same values."""
+    return np.fromiter(values, float, len(values))
+
+
 class _StateMemo:
     """What one step has worked out of one filter state (Autopilot._state_memo): the states
     as lists of Python floats (tolist is one C call; numpy scalars read one by one cost more
@@ -509,7 +515,7 @@ class Autopilot:
         """(theta_p, alpha, delta_T, delta_s) of the steady flight with u' = u_d and the
         glideslope-error rate hdot6 (guidance.longitudinal_equilibrium)."""
         # one array from one list of floats (np.concatenate converts each part: slower)
-        return self._eq_fused.dot(np.array([hdot6, u_d, *W.tolist(), *[eta3[i] for i in self.eq_rows]]))
+        return self._eq_fused.dot(_floats([hdot6, u_d, *W.tolist(), *[eta3[i] for i in self.eq_rows]]))
 
     # ---- preprocessing ------------------------------------------------------------------
 
@@ -1087,7 +1093,7 @@ class Autopilot:
         A z, as one product (_fused_law) on [x; W; z; zdot; eta; 1] (lists of floats). What z,
         zdot and eta hold, in which mode, is the law's (above); only the products are fused
         here."""
-        return self._law_fused[axis].dot(np.array([*x, *W, *z, *zdot, *eta, 1.0]))
+        return self._law_fused[axis].dot(_floats([*x, *W, *z, *zdot, *eta, 1.0]))
 
     def _longitudinal_law(self, t, Xl, Xo) -> np.ndarray:
         z, zdot = self._vertical_path(t, Xl, Xo)
