@@ -216,3 +216,26 @@ def test_long_landing_protection_cuts_the_thrust_and_pushes_the_nose_down():
     assert c.long_elevator(-2.0, 0.5, 1.2) == 0.0                        # below and sinking: none
     assert c.long_elevator(3.0, 2.0, c.long_sink_max) == 0.0             # sinking at the maximum: none
     assert c.long_elevator(10.0, 2.0, 0.0) == pytest.approx(c.long_elevator_max)
+
+
+def test_ground_effect_lift_part_has_its_own_low_pass():
+    """gust_command's model-lift part (W_ge) is low-passed with flare_ground_effect_time_constant_s,
+    by default the gust feed-forward's own time constant (the design file's law); 0 passes it
+    at once. The filter's wind estimate W keeps its own low-pass either way."""
+    import numpy as np
+
+    gu = dict(load_gains()["guidance"])
+    gu.pop("flare_ground_effect_time_constant_s", None)
+    dHw = np.array([[0.0, 0.5], [0.0, 0.0], [0.0, 0.0]])
+    W, W_ge = np.zeros(2), np.array([0.0, 1.0])
+    default = FlareControl(gu, 0.1)
+    assert default.ge_tau == default.gust_tau > 0.0
+    first = default.gust_command(dHw, W, W_ge)[0]
+    full = -default.gust_ff * 0.5
+    assert first == pytest.approx(full * 0.1 / default.gust_tau, rel=1e-12)
+    now = FlareControl({**gu, "flare_ground_effect_time_constant_s": 0.0}, 0.1)
+    assert now.gust_command(dHw, W, W_ge)[0] == pytest.approx(full, rel=1e-12)
+    # the turbulence part is unchanged by it: a unit estimate with no lift
+    a, b = FlareControl(gu, 0.1), FlareControl({**gu, "flare_ground_effect_time_constant_s": 0.0}, 0.1)
+    est = np.array([0.0, 1.0])
+    assert a.gust_command(dHw, est, np.zeros(2))[0] == b.gust_command(dHw, est, np.zeros(2))[0] != 0.0

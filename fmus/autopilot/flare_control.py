@@ -68,6 +68,9 @@ class FlareControl:
         # estimate is the model's error (a ground effect off the nominal) and the turbulence
         self.turb_factor = float(guidance.get("flare_gust_turbulence_factor", 1.0))
         self.turb_tau = float(guidance.get("flare_gust_turbulence_time_constant_s", self.gust_tau))
+        # the model's lift part's own low-pass (gust_command's W_ge), by default the gust_tau
+        # of the filter's estimate it replaced (docs/autopilot.md sec. 8.11)
+        self.ge_tau = float(guidance.get("flare_ground_effect_time_constant_s", self.gust_tau))
         self.retard_height = float(guidance.get("flare_retard_gear_height", 0.0))
         self.retard_rate = math.radians(float(guidance.get("flare_retard_rate_dps", 0.0)))
         self.retard_drop = float(guidance.get("flare_retard_speed_drop", 1.0e9))
@@ -232,7 +235,10 @@ class FlareControl:
         and the turbulence does not. With W_ge (the ground-effect model's lift as the
         equivalent vertical gust, the filter then predicting it) that part is W_ge's, and
         the filter's estimate W enters times turbulence_factor through a low-pass of its own
-        (turbulence_time_constant): the lift the model misses, which builds up over seconds."""
+        (turbulence_time_constant): the lift the model misses, which builds up over seconds.
+        The model's part has its own low-pass (ground_effect_time_constant, by default
+        gust_time_constant): it has no turbulence in it, and lagged it answers the cushion a
+        second late (docs/autopilot.md sec. 8.11)."""
         if self.gust_ff <= 0.0:
             return 0.0
         if W_ge is None:
@@ -243,7 +249,8 @@ class FlareControl:
                 v = -self.gust_ff * self.turb_factor * (dHw @ W)
                 a = min(self.T / self.turb_tau, 1.0) if self.turb_tau > 0.0 else 1.0
                 self.turb_lp = self.turb_lp + (v - self.turb_lp) * a
-        if self.gust_tau > 0.0:
-            self.gust_lp = self.gust_lp + (u - self.gust_lp) * min(self.T / self.gust_tau, 1.0)
+        tau = self.gust_tau if W_ge is None else self.ge_tau
+        if tau > 0.0:
+            self.gust_lp = self.gust_lp + (u - self.gust_lp) * min(self.T / tau, 1.0)
             u = self.gust_lp
         return u + self.turb_lp if W_ge is not None else u

@@ -241,6 +241,7 @@ def gains_dict(design: Design) -> dict:
                                          "flare_speed_hold_time_constant_s", "flare_speed_hold_max_deg",
                                          "flare_ground_effect_feedforward", "flare_gust_turbulence_factor",
                                          "flare_gust_turbulence_time_constant_s",
+                                         "flare_ground_effect_time_constant_s",
                                          *LONG_PROTECTION_KEYS) if k in gd},
             "flare_touchdown_pitch_rise": float(gd["flare_touchdown_pitch_rise"]),
             "decrab_tau": float(gd["decrab_tau"]), "decrab_easy_on": float(gd["decrab_easy_on"]),

@@ -1,0 +1,87 @@
+"""The final segment's sink rate in Table 2's rows without turbulence (issue 11, items 2-3).
+
+    python tools/final_segment_sink.py [--rows 1,4,7,10,13,16,19,20] [--seeds 5]
+                                       [--set flare_retard_rate_dps=0 ...] [--no-ground-effect]
+
+Flies each row in process (steepland/cosim/closed_loop.py, the row's start and wind, every
+sensor error on, sensor seed 1000 + seed) with the gains file's [guidance] constants changed by
+--set, and prints the touchdown point and sink rate (mean +- sd over all landings) and, at the
+hand-over from the flare path to the final constant-sink segment: the true sink rate and gear
+height, the segment's length, the airspeed's fall through it, the filter's sink-rate error and
+the pitch rate at the last sample before touchdown (docs/autopilot.md sec. 8.11).
+`--no-ground-effect` flies the aircraft without ground effect and the filter without its model.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import math
+import statistics
+
+import numpy as np
+
+from steepland.cosim.closed_loop import fly
+from steepland_autopilot.autopilot import load_gains
+from flare_sink_estimate import NO_TURBULENCE, _row_scenario
+
+VERT_FINAL = 5
+
+
+def _value(text: str) -> tuple[str, float]:
+    key, _, value = text.partition("=")
+    try:
+        return key, float(value)
+    except ValueError:
+        raise SystemExit(f"--set: {text!r} is not KEY=NUMBER") from None
+
+
+def landing(row: int, seed: int, gains: dict, ground_effect: float) -> dict:
+    scn = _row_scenario(row, ground_effect, {})
+    scn.seed, scn.sensor_seed = seed, seed + 1000
+    r = fly(scn, gains=gains)
+    t, a, tr, td = r.t, r.ap, r.truth, r.touchdown
+    i = np.flatnonzero(a["vertical_mode"] >= VERT_FINAL)
+    if not td["happened"] or not i.size:
+        raise RuntimeError(f"row {row} seed {seed}: no touchdown after a final segment")
+    k, j = int(i[0]), len(t) - 1
+    return {"x": td["x"], "sink": td["sink_rate"], "sink_handover": float(tr["vz_rwy"][k]),
+            "gear_handover": float(tr["height_main_gear"][k]), "final_s": td["time"] - float(t[k]),
+            "decel": float(tr["airspeed_true"][k] - tr["airspeed_true"][j]) / float(t[j] - t[k]),
+            "sink_error": float(a["vz_est"][j] - tr["vz_rwy"][j]), "q_deg_s": math.degrees(tr["q_body"][j])}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--rows", default=",".join(map(str, NO_TURBULENCE)))
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--set", action="append", default=[], type=_value, metavar="KEY=VALUE")
+    ap.add_argument("--no-ground-effect", action="store_true")
+    args = ap.parse_args(argv)
+    gains = copy.deepcopy(load_gains())
+    for key, value in args.set:
+        if key not in gains["guidance"]:
+            raise SystemExit(f"--set: {key!r} is not a [guidance] constant of the gains file")
+        gains["guidance"][key] = value
+    ge = 1.0
+    if args.no_ground_effect:
+        gains.pop("ground_effect", None)
+        ge = 0.0
+    runs = [landing(int(row), seed, gains, ge) for row in args.rows.split(",")
+            for seed in range(1, args.seeds + 1)]
+    col = {k: [r[k] for r in runs] for k in runs[0]}
+    sd = (lambda v: statistics.stdev(v) if len(v) > 1 else 0.0)
+    print(f"{len(runs)} landings: touchdown {statistics.mean(col['x']):.1f} +- {sd(col['x']):.2f} m, "
+          f"sink {statistics.mean(col['sink']):.3f} +- {sd(col['sink']):.3f} m/s")
+    for k, label in (("sink_handover", "sink rate at the hand-over, m/s"), ("gear_handover", "gear height there, m"),
+                     ("final_s", "final segment, s"), ("decel", "airspeed fall through it, m/s^2"),
+                     ("sink_error", "estimated - true sink rate before touchdown, m/s"),
+                     ("q_deg_s", "pitch rate before touchdown, deg/s")):
+        v = col[k]
+        print(f"  {label:50s} {statistics.mean(v):+.3f} ({min(v):+.2f} .. {max(v):+.2f})")
+    print(f"  correlation of the hand-over and touchdown sink rates {np.corrcoef(col['sink_handover'], col['sink'])[0, 1]:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
