@@ -1,4 +1,4 @@
-"""The final segment's sink rate in Table 2's rows without turbulence (issue 11, items 2-3).
+"""The final segment's sink rate in Table 2's rows, by default those without turbulence (issue 11, items 2-3).
 
     python tools/final_segment_sink.py [--rows 1,4,7,10,13,16,19,20] [--seeds 5]
                                        [--set flare_retard_rate_dps=0 ...] [--no-ground-effect]
