@@ -20,10 +20,10 @@ import math
 import statistics
 
 import numpy as np
+from flare_sink_estimate import NO_TURBULENCE, _row_scenario
 
 from steepland.cosim.closed_loop import fly
 from steepland_autopilot.autopilot import load_gains
-from flare_sink_estimate import NO_TURBULENCE, _row_scenario
 
 VERT_FINAL = 5
 
@@ -79,7 +79,9 @@ def main(argv=None) -> int:
                      ("q_deg_s", "pitch rate before touchdown, deg/s")):
         v = col[k]
         print(f"  {label:50s} {statistics.mean(v):+.3f} ({min(v):+.2f} .. {max(v):+.2f})")
-    print(f"  correlation of the hand-over and touchdown sink rates {np.corrcoef(col['sink_handover'], col['sink'])[0, 1]:.2f}")
+    if len(runs) > 2:
+        r = np.corrcoef(col["sink_handover"], col["sink"])[0, 1]
+        print(f"  correlation of the hand-over and touchdown sink rates {r:.2f}")
     return 0
 
 
