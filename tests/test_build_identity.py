@@ -159,6 +159,9 @@ gate) as one product for nu and X- (filters.py): the pin before was time 110.346
 x_rwy 397.1768490530089, y_rwy 0.2199875555039709, sink_rate 0.6701232921929181, theta
 0.1065745837352003, phi 0.034711243993327756, psi 0.007380851423701201; against main's
 (e2e1ea4) above, x_rwy moved by 1.3e-12 m, y_rwy by 4.2e-13 m, the others by less than 4e-13.
+The autopilot's for issue 11 items 2-3 (branch `s22-sink`, docs/autopilot.md 8.11): the flare's
+model-lift feed-forward takes its own low-pass, flare_ground_effect_time_constant_s, set to the
+1 s it had; the touchdown unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
