@@ -144,6 +144,9 @@ The autopilot's for issue 15 (session 21, round 3), code changed, outputs not: t
 model skipped above the CG height where no attitude reaches its tables (one comparison a state),
 the flare's forcing from the state's memo, the elevation-bias fit on locals and its constants
 made once: benchmarks/autopilot_step.py --baseline 9efc194: 0 values differ; the touchdown unchanged.
+The autopilot's for issue 11 item 4 (session 22, branch `s22-tdloop`): the final segment's
+touchdown-point loop (flare_control.steer_final and its three constants in the gains,
+docs/autopilot.md 8.10); it does not act in the default landing: the touchdown unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -162,7 +165,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fc30628f0b8496f1bcdd497a0ce86f1dd456c0870e73ac11bdfa827ee62ddcf3",
-    "autopilot": "8bc2bf808bbeacef095e2bce84fa549e40bb072513ef8e98e827078f0bbb697a",
+    "autopilot": "9d471aef6e9d8ec14aa0f1810244276f548f69dc10de1d3ff8f48a97a8f95971",
     "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
     "wind": "769b736c37a8aa6f730e642a25ebb939d48cc0f2705195a611f1ccf3b5e468b1",
 }

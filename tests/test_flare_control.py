@@ -216,3 +216,31 @@ def test_long_landing_protection_cuts_the_thrust_and_pushes_the_nose_down():
     assert c.long_elevator(-2.0, 0.5, 1.2) == 0.0                        # below and sinking: none
     assert c.long_elevator(3.0, 2.0, c.long_sink_max) == 0.0             # sinking at the maximum: none
     assert c.long_elevator(10.0, 2.0, 0.0) == pytest.approx(c.long_elevator_max)
+
+
+def test_the_final_ramp_slides_down_to_an_aircraft_below_it_and_re_aims_its_sink_rate():
+    """docs/autopilot.md sec. 8.10: while the aircraft sinks slower than the ramp, steer_final
+    re-anchors the ramp without a step and asks for the sink rate that reaches the re-aim's
+    target from where the aircraft is (never less than the segment's), and a ramp above an
+    aircraft sinking no faster than it follows it down instead of pulling it back up."""
+    g = {**load_gains()["guidance"], "flare_final_steer": 1.0, "flare_final_follow_down": 1.0}
+    fc = FlareControl(g, 0.1)
+    target, v_max = fc.steer_target_x, fc.final_sink_max
+    fc.start_final(10.0, 3.0, 0.64)
+    # the aircraft 1 m above the ramp, 2 m of gear, 80 m before the target at 60 m/s
+    fc.steer_final(11.0, 3.0, 0.5, 0.64, 2.0, target - 80.0, 60.0)
+    assert fc.final_height(11.0) == pytest.approx(3.0 - 0.64)           # no step in the command
+    assert fc.v_final == pytest.approx(min(2.0 * 60.0 / 80.0, v_max))   # re-aimed
+    # the aircraft below the ramp and sinking faster than it: the ramp stays
+    fc.steer_final(11.1, 1.5, 1.2, 0.64, 0.3, target - 70.0, 60.0)
+    assert fc.final_height(11.1) == pytest.approx(3.0 - 0.64 - 0.1 * min(1.5, v_max))
+    assert fc.v_final == pytest.approx(min(1.5, v_max))                 # not re-aimed: sinking fast
+    # below it and sinking no faster: the ramp comes down to it
+    fc.steer_final(11.2, 1.5, 0.5, 0.64, 0.3, target - 64.0, 60.0)
+    assert fc.final_height(11.2) == pytest.approx(1.5)
+    assert fc.v_final == pytest.approx(min(1.5, v_max))                 # re-aimed never lower
+    # off: the ramp and its sink rate stay those of the hand-over
+    off = FlareControl({**g, "flare_final_steer": 0.0, "flare_final_follow_down": 0.0}, 0.1)
+    off.start_final(10.0, 3.0, 0.64)
+    off.steer_final(11.0, 1.0, 0.2, 0.64, 2.0, target - 80.0, 60.0)
+    assert off.final_height(11.0) == pytest.approx(3.0 - 0.64) and off.v_final == 0.64

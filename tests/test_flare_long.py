@@ -41,3 +41,24 @@ def test_the_protection_shortens_heavy_head_wind_floats_without_a_hard_touchdown
     assert td["x"] < td_off["x"] - 10.0, (td, td_off)
     assert td["sink_rate"] < SINK_MAX, td
     assert math.degrees(td["theta"]) < PITCH_MAX_DEG, td
+
+
+# The final segment's touchdown-point loop (docs/autopilot.md sec. 8.10): level 1-3 runs of
+# main e2e1ea4's 2,000-run campaign that floated after the hand-over (in process on main
+# 512.4, 534.0 and 497.5 m past the GPIP; with the loop 504.1, 525.0 and 487.4 m), flown with
+# the loop (flare_final_steer, flare_final_follow_down) and without it.
+@pytest.mark.parametrize("run", [1092, 1167, 1231])
+def test_the_final_touchdown_point_loop_shortens_floats(robustness, run):
+    params = robustness.parameters(run)
+    assert params["wind.turbulence_level"] <= 3
+    gains = load_gains()
+    assert gains["guidance"]["flare_final_steer"] and gains["guidance"]["flare_final_follow_down"]
+    off = copy.deepcopy(gains)
+    off["guidance"]["flare_final_steer"] = 0.0
+    off["guidance"]["flare_final_follow_down"] = 0.0
+    td_off = fly(loop_scenario(params), gains=off).touchdown
+    td = fly(loop_scenario(params), gains=gains).touchdown
+    assert td_off["happened"] and td["happened"]
+    assert td["x"] < td_off["x"] - 5.0, (td, td_off)
+    assert td["sink_rate"] < SINK_MAX, td
+    assert 0.0 < math.degrees(td["theta"]) < PITCH_MAX_DEG, td

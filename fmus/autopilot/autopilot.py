@@ -859,6 +859,11 @@ class Autopilot:
         v = self.flare_ctl.final_sink_rate(self.params["touchdown_sink_rate"], gear, e["x"] - self.flare_shift, e["vx"])
         self.flare_ctl.start_final(t, e["h"], v)
 
+    def _steer_final(self, t: float, e: dict) -> None:
+        """The final segment's touchdown-point loop (sec. 8.10), from the estimates."""
+        gear = e["h"] - self.kin.gear_offset(e["phi"], e["theta"])
+        self.flare_ctl.steer_final(t, e["h"], e["vz"], self.params["touchdown_sink_rate"], gear, e["x"] - self.flare_shift, e["vx"])
+
     # ---- desired paths and the law --------------------------------------------------------
 
     def _horizontal_speed(self, e: dict) -> float:
@@ -1011,6 +1016,8 @@ class Autopilot:
             h_d, hdot_d, gam = self.flare.height(xs), sl * xdot, math.atan(sl)
             q_d = self.flare.curvature(xs) * xdot / (1.0 + sl * sl)
         else:  # final segment and after the (estimated) touchdown: constant sink rate
+            if vm == gd.VERT_FINAL:
+                self._steer_final(t, e)
             v_td = self.flare_ctl.v_final
             h_d = self.flare_ctl.final_height(t)
             hdot_d = -v_td

@@ -38,6 +38,11 @@ steepland/data/autopilot_design.toml [guidance]:
   that lagged the flare path in a strong head wind handed over 2-5 m high and floated at
   the paper's 0.64 m/s and idle thrust until the pitch passed the tail-strike attitude
   (docs/autopilot.md sec. 8.3);
+* a touchdown-point loop in the final segment (`steer_final`): while the aircraft sinks
+  slower than the ramp, the sink rate is re-aimed at `flare_final_steer_target_x` from
+  where it is (`flare_final_steer`), and a ramp above an aircraft that has stopped sinking
+  faster than it slides down to it (`flare_final_follow_down`) instead of pulling it back
+  up into the ground cushion, where it floated (docs/autopilot.md sec. 8.10);
 * a long-landing protection: below `flare_long_protect_gear_height` the touchdown point
   is predicted from the estimated gear height, sink rate and ground speed; once it passes
   `flare_long_protect_x` the lever runs to idle past the speed hold, the final segment may
@@ -82,6 +87,14 @@ class FlareControl:
         self.final_sink_max = float(guidance.get("flare_final_sink_rate_max", 0.0))
         self.final_restart = bool(guidance.get("flare_final_integral_restart", 0.0))
         self.final_target_x = float(guidance.get("flare_final_target_x", guidance.get("flare_aim_x", 0.0)))
+        # the final segment's touchdown-point loop (steer_final): the sink rate re-aimed at
+        # every step (1) or only at the hand-over (0), and the ramp slid down to an aircraft
+        # below it (1) instead of pulling it back up into the cushion
+        self.final_steer = bool(guidance.get("flare_final_steer", 0.0))
+        self.final_follow = bool(guidance.get("flare_final_follow_down", 0.0))
+        # the re-aim's own target, beyond the hand-over's: re-aimed at flare_final_target_x the
+        # landings that end near it were asked for more sink as the distance to it closed
+        self.steer_target_x = float(guidance.get("flare_final_steer_target_x", self.final_target_x))
         # the long-landing protection: the predicted touchdown point past which the thrust goes
         # (0: off), below which gear height it is watched, the least sink rate of the prediction
         # and the lever above idle left to the speed hold once it acts
@@ -123,7 +136,8 @@ class FlareControl:
             self.integral = 0.0
         self.h_ramp, self.t_ramp, self.v_final = h + self.k_int * self.integral, t, float(v_final)
 
-    def final_sink_rate(self, v_td: float, gear_height: float, x: float, ground_speed: float) -> float:
+    def final_sink_rate(self, v_td: float, gear_height: float, x: float, ground_speed: float,
+                        target_x: float | None = None) -> float:
         """The final segment's constant sink rate: the one that puts the main gear on the
         runway at `flare_final_target_x` (gear_height m up at x, at ground_speed), never
         below the paper's v_td (a slower one is the float) nor above
@@ -132,13 +146,36 @@ class FlareControl:
         the aim) and from the small lag of a head wind this is v_td; an aircraft that
         lagged the flare path by metres is brought down before the target instead of
         floating along the runway at v_td."""
-        to_target = self.final_target_x - x
+        to_target = (self.final_target_x if target_x is None else target_x) - x
         v_max = self.long_sink_max if self.long_protect else self.final_sink_max
         if v_max <= v_td:
             return v_td
         if to_target <= 0.0 or ground_speed <= 1.0:
             return v_max
         return min(max(v_td, gear_height * ground_speed / to_target), v_max)
+
+    def steer_final(self, t: float, h: float, sink_rate: float, v_td: float, gear_height: float, x: float,
+                    ground_speed: float) -> None:
+        """The final segment's touchdown-point loop, at every step of the segment (h the
+        estimated height). With final_steer, while the aircraft sinks slower than the ramp,
+        the sink rate is re-aimed at `flare_final_steer_target_x` from where the aircraft is
+        (final_sink_rate; never below the segment's present one) and the ramp re-anchored at
+        its present command so that the command does not step: an aircraft that floats is
+        asked for more sink as that target comes closer, up to the segment's maximum.
+        Re-aimed at the hand-over's target (440 m), the landings that end near it were asked
+        for more as the distance closed: Table 2's mean sink rate 0.864 -> 0.878 m/s, its
+        turbulent rows up to 0.24 m/s harder. With final_follow a ramp above an aircraft
+        that sinks no faster than the ramp (sink_rate, estimated) slides down to it: the
+        aircraft handed over sinking 1-1.7 m/s onto a 0.64 m/s ramp, passed below it, and
+        the law's pull-up back to it levelled the aircraft 0.2-0.4 m above the runway, where
+        the cushion floated it 100-150 m; one below the ramp and sinking faster keeps the
+        ramp and the pull-up that softens its touchdown (docs/autopilot.md sec. 8.10)."""
+        if self.final_steer and sink_rate < self.v_final:
+            v = self.final_sink_rate(v_td, gear_height, x, ground_speed, self.steer_target_x)
+            if v > self.v_final:
+                self.h_ramp, self.t_ramp, self.v_final = self.final_height(t), t, v
+        if self.final_follow and h < self.final_height(t) and sink_rate <= self.v_final:
+            self.h_ramp, self.t_ramp = h, t
 
     def final_height(self, t: float) -> float:
         """The final segment's height command at t: the ramp at the sink rate v_final."""
