@@ -162,6 +162,9 @@ x_rwy 397.1768490530089, y_rwy 0.2199875555039709, sink_rate 0.6701232921929181,
 The autopilot's for issue 11 items 2-3 (branch `s22-sink`, docs/autopilot.md 8.11): the flare's
 model-lift feed-forward takes its own low-pass, flare_ground_effect_time_constant_s, set to the
 1 s it had; the touchdown unchanged.
+The autopilot's for issue 11 item 4 (session 22, branch `s22-tdloop`): the final segment's
+touchdown-point loop (flare_control.steer_final and its three constants in the gains,
+docs/autopilot.md 8.10); it does not act in the default landing: the touchdown unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
