@@ -146,6 +146,9 @@ the flare's forcing from the state's memo, the elevation-bias fit on locals and 
 made once: benchmarks/autopilot_step.py --baseline 9efc194: 0 values differ; the touchdown unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
+The autopilot's and the landing re-recorded for issue 11's decrab law (branch `s22-lateral`,
+docs/autopilot.md 7.10: the gains file's lateral.law_decrab flown from the decrab on): seed 1
+lands 397.6 m past the GPIP instead of 397.2 m, 0.668 instead of 0.670 m/s.
 """
 
 from __future__ import annotations
@@ -162,20 +165,20 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fc30628f0b8496f1bcdd497a0ce86f1dd456c0870e73ac11bdfa827ee62ddcf3",
-    "autopilot": "8bc2bf808bbeacef095e2bce84fa549e40bb072513ef8e98e827078f0bbb697a",
+    "autopilot": "b8f00d7e48e4f0ca12cff70b70af97325b2e72763dc7d7c3fe3f7638e5066452",
     "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
     "wind": "769b736c37a8aa6f730e642a25ebb939d48cc0f2705195a611f1ccf3b5e468b1",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.34697372090591,
-    "x_rwy": 397.17684905300996,
-    "y_rwy": 0.219987555503979,
-    "sink_rate": 0.6701232921929199,
-    "theta": 0.1065745837352006,
-    "phi": 0.03471124399332735,
-    "psi": 0.007380851423701195,
+    "time": 110.35260949796552,
+    "x_rwy": 397.5658209520619,
+    "y_rwy": 0.07815028307320927,
+    "sink_rate": 0.6683809231555049,
+    "theta": 0.10636860088788148,
+    "phi": 0.03346511682994883,
+    "psi": 0.0077644704326814366,
 }
 
 

@@ -43,7 +43,7 @@ def _separate_update(f, y, valid, u_prev, gain_set):
 
 
 def _separate_feedback(ap, axis, x, z, W, zeta, eta):
-    L = ap.law_l if axis == "lat" else ap.law_g
+    L = {"lat": ap.law_l, "lat_decrab": ap.law_l_decrab, "lon": ap.law_g}[axis]
     return -L["He"] @ (np.asarray(x) - z) - L["Hw"] @ W - L["Hz"] @ z - L["Hzeta"] @ (zeta - np.asarray(eta))
 
 

@@ -238,6 +238,12 @@ class Autopilot:
         # and three additions, by ulps: tests/test_filter_fusion.py bounds it)
         self._law_fused = {axis: -np.hstack([law[k] for k in ("He", "Hw", "Hz", "Hzeta")])
                            for axis, law in (("lat", self.law_l), ("lon", self.law_g))}
+        # the lateral law flown from the decrab on, if the design has one (docs/autopilot.md 7.10)
+        ld = g["lateral"].get("law_decrab")
+        self.law_l_decrab = None if ld is None else {k: _a(ld[k]) for k in ("He", "Hw", "Hz", "Hzeta")}
+        self._lat_decrab = "lat_decrab" if ld is not None else "lat"
+        if ld is not None:
+            self._law_fused["lat_decrab"] = -np.hstack([self.law_l_decrab[k] for k in ("He", "Hw", "Hz", "Hzeta")])
         self.Aw_lon = _a(lg["Aw"])
         self.Cw9 = _a(g["longitudinal"]["Cw9"])
         self._cw9_u, self._cw9_a = self.Cw9[0], self.Cw9[1]     # (the rows' views: the same products)
@@ -1060,7 +1066,8 @@ class Autopilot:
             # 53 kt at 15 s) are not fed forward either; fed forward, they put the aileron
             # at its stop and rolled the aircraft 23 deg off the held heading
             zeta[2], zeta[5] = eta[2], eta[5]
-        return self._feedback("lat", Xl[:7], z, Xl[7:13], zeta, eta)
+        axis = self._lat_decrab if self.lat_mode == gd.LAT_DECRAB else "lat"
+        return self._feedback(axis, Xl[:7], z, Xl[7:13], zeta, eta)
 
     def _feedback(self, axis: str, x, z, W, zeta, eta) -> np.ndarray:
         """Eq 109's gain products, -He (x - z) - Hw W - Hz z - Hzeta (zeta - eta), as one:

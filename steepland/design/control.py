@@ -59,8 +59,10 @@ def _bryson(value: float, scale: float = 1.0) -> float:
     return 0.0 if v == 0.0 else 1.0 / (v * v)
 
 
-def lateral_weights(dp: DesignPoint, cfg: dict) -> tuple[np.ndarray, np.ndarray]:
-    w = cfg["lateral"]["weights"]
+def lateral_weights(dp: DesignPoint, cfg: dict, overrides: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Q, R of the lateral law from [lateral.weights] and [lateral.control]; overrides: weights
+    that replace some of [lateral.weights] (the decrab law's [lateral.decrab_weights])."""
+    w = {**cfg["lateral"]["weights"], **(overrides or {})}
     c = cfg["lateral"]["control"]
     U0 = dp.U0
     ax = dp.lat
@@ -149,10 +151,21 @@ def design_laws(dp: DesignPoint, cfg: dict) -> dict[str, AxisLaw]:
     lat = design_axis("lateral", dp.lat, Ql, Rl, dp.lat.A.copy(), T, with_z=False)
     Qg, Rg = longitudinal_weights(dp, cfg)
     lon = design_axis("longitudinal_3d", dp.lon3d, Qg, Rg, longitudinal_Az(dp), T, with_z=True)
-    for law, key in ((lat, "lateral"), (lon, "longitudinal")):
+    laws = {"lateral": lat, "longitudinal": lon}
+    decrab = cfg["lateral"].get("decrab_weights")
+    if decrab:
+        # the law flown from the decrab on (docs/autopilot.md 7.10): the same model and paths,
+        # some weights replaced (a tighter roll rate against the roll gusts near the ground)
+        unknown = sorted(set(decrab) - set(cfg["lateral"]["weights"]))
+        if unknown:
+            raise ValueError(f"design configuration: [lateral.decrab_weights] {unknown}: not keys of "
+                             f"[lateral.weights] ({', '.join(cfg['lateral']['weights'])})")
+        Qd, Rd = lateral_weights(dp, cfg, decrab)
+        laws["lateral_decrab"] = design_axis("lateral_decrab", dp.lat, Qd, Rd, dp.lat.A.copy(), T, with_z=False)
+    for law, key in ((law, name.split("_")[0]) for name, law in laws.items()):
         k = float(cfg[key].get("gust_feedforward", 1.0))
         law.Hw_optimal = law.Hw.copy()
         if k != 1.0:          # scale the optimal feed-forward of the gust states (not the steady wind)
             gust = [i for i, s in enumerate(law.axis.wind_states) if not s.startswith("w_")]
             law.Hw[:, gust] *= k
-    return {"lateral": lat, "longitudinal": lon}
+    return laws

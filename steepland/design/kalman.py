@@ -135,6 +135,20 @@ def _with_input_noise(G: np.ndarray, B: np.ndarray, sigmas) -> np.ndarray:
     return np.hstack([G, B * q[None, :]])
 
 
+def _with_rudder_moment_noise(G: np.ndarray, A: np.ndarray, i_rudder: int, sigma_deg) -> np.ndarray:
+    """Add a white noise on the rudder's effect rows (the column of A that the rudder
+    position drives: side force, roll and yaw moments), as if the rudder position carried
+    a white error of sigma_deg deg per sqrt(Hz) that does not integrate into the rudder
+    state. The loop-transfer-recovery noise on the rudder-rate input (input_dps) also
+    reaches those rows, but through the rudder state, which then may leave the integral of
+    the commands and hide a steady sideslip (docs/autopilot.md 7.9, 7.10)."""
+    if sigma_deg is None or float(sigma_deg) == 0.0:
+        return G
+    col = A[:, i_rudder].copy()
+    col[i_rudder] = 0.0
+    return np.hstack([G, col[:, None] * float(sigma_deg) * DEG])
+
+
 def _bias_states(f: dict, allowed: tuple[str, ...]) -> tuple[str, ...]:
     names = tuple(f.get("bias_states", allowed))
     bad = [b for b in names if b not in allowed]
@@ -203,6 +217,7 @@ def lateral_filter_model(dp: DesignPoint, cfg: dict) -> FilterModel:
                       m["y_m"] / U0, m["fy_mps2"] / U0])
     states = ax.states + ax.wind_states + biases
     G = _with_input_noise(G, B, f["process"].get("input_dps", None))
+    G = _with_rudder_moment_noise(G, A, ax.index("delta_R"), f["process"].get("rudder_moment_noise_deg", None))
     fm = FilterModel("lateral", states, nx, nw, A, B, E, G, C, Du, LAT_MEAS, sigma,
                      float(cfg["design"]["sample_time"]))
     return _discretise(fm)

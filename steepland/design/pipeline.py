@@ -223,7 +223,9 @@ def gains_dict(design: Design) -> dict:
             "stabilizer_rate_max": d["ds_rate_max"],
         },
         "lateral": {"law": _law_json(lat_law),
-                    "filter": _filter_json(design.filters["lateral"], design.gain_sets["lateral"])},
+                    "filter": _filter_json(design.filters["lateral"], design.gain_sets["lateral"]),
+                    **({"law_decrab": _law_json(design.laws["lateral_decrab"])}
+                       if "lateral_decrab" in design.laws else {})},
         "longitudinal": {"law": _law_json(lon_law), "A9": _m(dp.lon.A), "B9": _m(dp.lon.B),
                          "D9": _m(dp.lon.D), "Cw9": _m(dp.lon.Cw),
                          "filter": _filter_json(design.filters["longitudinal"],

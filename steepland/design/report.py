@@ -29,15 +29,16 @@ def implemented_loop(design: Design, axis: str):
     """Matrices of the implemented loop for `axis`: returns (plant, controller) pieces
     needed to close or break the loop: Phi, Gamma, C, Du (plant, aircraft states only),
     Phif, Gammaf, Cf, Duf, F (filter), H (gain on the filter state)."""
-    fm = design.filters[axis]
-    F = design.gain_sets[axis]["approach"].F
+    plant = axis.split("_")[0]             # lateral_decrab: the lateral filter
+    fm = design.filters[plant]
+    F = design.gain_sets[plant]["approach"].F
     law = design.laws[axis]
     nx = fm.n_x
     Phi = fm.Phi[:nx, :nx]
     Gamma = fm.Gamma[:nx]
     C = fm.C[:, :nx]
     H = np.zeros((law.He.shape[0], len(fm.states)))
-    if axis == "lateral":
+    if plant == "lateral":
         H[:, :nx] = law.He
     else:
         # control model states from the filter's: h_gs = z' + tan(g0) x', x' dropped
@@ -232,11 +233,14 @@ def report_lines(design: Design) -> list[str]:
                  "phase margin at crossover:")
         L.append("    input          state feedback (no filter, no delay)       | implemented "
                  "(filter + one-sample prediction)")
-        for r_ in loop_margins(design, axis):
-            L.append(f"    {r_['input']:14s} GM {r_['sf_gm_low_db']:6.1f}/{r_['sf_gm_db']:+5.1f} dB "
-                     f"PM {r_['sf_pm_deg']:5.1f} deg at {r_['sf_wc']:5.2f} rad/s | "
-                     f"GM {r_['gm_low_db']:6.1f}/{r_['gm_db']:+5.1f} dB PM {r_['pm_deg']:5.1f} deg "
-                     f"at {r_['wc']:5.2f} rad/s")
+        for law_name in [axis] + ([f"{axis}_decrab"] if f"{axis}_decrab" in design.laws else []):
+            if law_name != axis:
+                L.append(f"    the decrab law ({law_name}, [lateral.decrab_weights]):")
+            for r_ in loop_margins(design, law_name):
+                L.append(f"    {r_['input']:14s} GM {r_['sf_gm_low_db']:6.1f}/{r_['sf_gm_db']:+5.1f} dB "
+                         f"PM {r_['sf_pm_deg']:5.1f} deg at {r_['sf_wc']:5.2f} rad/s | "
+                         f"GM {r_['gm_low_db']:6.1f}/{r_['gm_db']:+5.1f} dB PM {r_['pm_deg']:5.1f} deg "
+                         f"at {r_['wc']:5.2f} rad/s")
         L.append("")
     L.append("all closed-loop eigenvalues inside the unit circle: " + ("yes" if ok else "NO"))
     return L
