@@ -72,3 +72,11 @@ def test_rudder_moment_noise_adds_the_rudder_effect_column(design):
     assert np.array_equal(fm.G[:, -1], col)
     assert np.array_equal(fm.G[:, :-1], base.G)
     assert np.any(col != 0.0)
+
+
+def test_another_airframe_keeps_one_lateral_law():
+    """The decrab weights were chosen on the B-737's campaign: the MD-11's design (its own file
+    sets none) has no decrab law, and its gains file none."""
+    md11 = run_design(aircraft="md11")
+    assert "lateral_decrab" not in md11.laws
+    assert "law_decrab" not in gains_dict(md11)["lateral"]

@@ -102,6 +102,9 @@ def aircraft_config(aircraft, config: str | Path | None = None) -> tuple[dict, s
     if path.resolve() == aircraft_data.DEFAULT_PATH.resolve():
         return cfg, text
     cfg = dict(cfg, design={k: v for k, v in cfg["design"].items() if k not in CONFIG_DESIGN_POINT})
+    # the decrab law's weights were chosen on the B-737's campaign (docs/autopilot.md 7.10): another
+    # airframe flies its one lateral law to touchdown unless its own file sets them
+    cfg["lateral"] = {k: v for k, v in cfg["lateral"].items() if k != "decrab_weights"}
     cfg, text = _scale_controls(cfg, text, aircraft_data.load(path))
     over = path.with_name(path.name[: -len(aircraft_data.SUFFIX)] + "_design.toml")
     if over.is_file():
