@@ -167,6 +167,9 @@ touchdown-point loop (flare_control.steer_final and its three constants in the g
 docs/autopilot.md 8.10); it does not act in the default landing: the touchdown unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
+The autopilot's and the landing re-recorded for issue 11's decrab law (branch `s22-lateral`,
+docs/autopilot.md 7.10: the gains file's lateral.law_decrab flown from the decrab on): seed 1
+lands 397.6 m past the GPIP instead of 397.2 m, 0.668 instead of 0.670 m/s.
 """
 
 from __future__ import annotations

@@ -49,7 +49,7 @@ def _separate_feedback(ap, axis, x, W, z, zdot, eta):
     Hzeta (zeta - eta), the longitudinal state and path less the trim (sec. 8.6), the heading
     hold's zeta rows 2 and 5 equal to eta's."""
     lat = axis.startswith("lat")
-    L = ap.law_l if lat else ap.law_g
+    L = ap.law_l_decrab if axis == "lat_decrab" else ap.law_l if lat else ap.law_g
     x, W, z, zdot, eta = (np.asarray(v, float) for v in (x, W, z, zdot, eta))
     zeta = zdot - (L["A"] if lat else L["Az"]) @ z
     if axis == "lat_hold":
@@ -125,7 +125,7 @@ def test_fused_update_equals_the_separate_one_to_rounding(axis):
     assert 0.0 < worst < 1e-13 * size, (worst, size)
 
 
-@pytest.mark.parametrize("axis", ["lat", "lat_hold", "lon"])
+@pytest.mark.parametrize("axis", ["lat", "lat_hold", "lat_decrab", "lon"])
 def test_fused_law_products_equal_the_separate_ones_to_rounding(axis):
     """eq 109's products and the equilibrium's, at random unit-sized states (lists of floats,
     as the law passes them): the fused and the separate products differ, by ulps of the

@@ -247,6 +247,13 @@ class Autopilot:
         self._law_fused = {"lat": self._fused_law(self.law_l, self.law_l["A"], np.zeros(7)),
                            "lat_hold": self._fused_law(self.law_l, self.law_l["A"], np.zeros(7), (2, 5)),
                            "lon": self._fused_law(self.law_g, self.law_g["Az"], self.x_trim3)}
+        # the lateral law flown from the decrab on, if the design has one (docs/autopilot.md 7.10)
+        ld = g["lateral"].get("law_decrab")
+        self.law_l_decrab = None if ld is None else {k: _a(ld[k]) for k in ("He", "Hw", "Hz", "Hzeta", "A")}
+        self._lat_decrab = "lat"
+        if ld is not None:
+            self._law_fused["lat_decrab"] = self._fused_law(self.law_l_decrab, self.law_l_decrab["A"], np.zeros(7))
+            self._lat_decrab = "lat_decrab"
         self.Aw_lon = _a(lg["Aw"])
         self.Cw9 = _a(g["longitudinal"]["Cw9"])
         self._cw9_u, self._cw9_a = self.Cw9[0], self.Cw9[1]     # (the rows' views: the same products)
@@ -1092,8 +1099,9 @@ class Autopilot:
         # fed forward either (zeta - eta = 0 there: "lat_hold"); fed forward, they put the
         # aileron at its stop and rolled the aircraft 23 deg off the held heading
         xl = self._state_memo(Xl, Xo).xl
-        return self._feedback("lat_hold" if self.lat_mode == gd.LAT_ARMED else "lat",
-                              xl[:7], xl[7:13], z, zdot, eta)
+        mode = self.lat_mode
+        axis = "lat_hold" if mode == gd.LAT_ARMED else self._lat_decrab if mode == gd.LAT_DECRAB else "lat"
+        return self._feedback(axis, xl[:7], xl[7:13], z, zdot, eta)
 
     def _feedback(self, axis: str, x: list, W: list, z: list, zdot: list, eta: list) -> np.ndarray:
         """Eq 109, -He (x - z) - Hw W - Hz (z - z_trim) - Hzeta (zeta - eta) with zeta = zdot -
