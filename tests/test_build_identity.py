@@ -186,20 +186,20 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fc30628f0b8496f1bcdd497a0ce86f1dd456c0870e73ac11bdfa827ee62ddcf3",
-    "autopilot": "b648c725aa053540c98994e3c5e3faeb1f9c1f11247c211ce68080138dfb277d",
+    "autopilot": "6fca0bb993184355983b4015a780ec98060b4ec38b5b8656bbf74384f49c0e8e",
     "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
     "wind": "769b736c37a8aa6f730e642a25ebb939d48cc0f2705195a611f1ccf3b5e468b1",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.34697372090612,
-    "x_rwy": 397.17684905301127,
-    "y_rwy": 0.2199875555035607,
-    "sink_rate": 0.6701232921929501,
-    "theta": 0.10657458373520143,
-    "phi": 0.034711243993326826,
-    "psi": 0.007380851423701562,
+    "time": 110.3526094979657,
+    "x_rwy": 397.5658209520615,
+    "y_rwy": 0.07815028307272885,
+    "sink_rate": 0.6683809231555733,
+    "theta": 0.10636860088788333,
+    "phi": 0.033465116829948335,
+    "psi": 0.007764470432681898,
 }
 
 
