@@ -165,6 +165,11 @@ model-lift feed-forward takes its own low-pass, flare_ground_effect_time_constan
 The autopilot's for issue 11 item 4 (session 22, branch `s22-tdloop`): the final segment's
 touchdown-point loop (flare_control.steer_final and its three constants in the gains,
 docs/autopilot.md 8.10); it does not act in the default landing: the touchdown unchanged.
+The autopilot's for issue 15 (session 22, second round, branch `s22b-speed`), code changed,
+outputs not: Kinematics.eta_and_velocity reads its constants as floats of one tuple and forms
+sf st, cf st and 1 + u' once; the capture solve skips the first pass's cos/sin of 0 and clips
+without min/max; the step's state memo is searched newest first. benchmarks/autopilot_step.py
+--baseline 0aecef7: 0 of 58,671 output values differ; the touchdown unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 """
@@ -183,7 +188,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fc30628f0b8496f1bcdd497a0ce86f1dd456c0870e73ac11bdfa827ee62ddcf3",
-    "autopilot": "b648c725aa053540c98994e3c5e3faeb1f9c1f11247c211ce68080138dfb277d",
+    "autopilot": "02493a9a61c639f112aa00cf0972bb0036d9f45aa9ae16eae663ca967add1aa9",
     "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
     "wind": "769b736c37a8aa6f730e642a25ebb939d48cc0f2705195a611f1ccf3b5e468b1",
 }

@@ -390,7 +390,7 @@ class Autopilot:
                 if entry.Xl is Xl and entry.Xo is Xo:
                     return entry
             entry = _StateMemo(Xl, Xo)
-            memo.append(entry)
+            memo.insert(0, entry)           # newest first: the law's calls are on the step's last state
             return entry
         return _StateMemo(Xl, Xo)
 
@@ -938,9 +938,11 @@ class Autopilot:
         v = ydot_d / U0
         acc = yddot_d / U0
         g = self.kin.g
-        cos, sin, atan2, hypot = math.cos, math.sin, math.atan2, math.hypot
+        cos, sin, atan2, hypot, asin, atan = math.cos, math.sin, math.atan2, math.hypot, math.asin, math.atan
         phi = psi = beta = 0.0
-        for _ in range(4):
+        # cos and sin of the first pass's psi = phi = +0.0 are exactly 1 and 0 (IEEE 754): not called
+        cpsi, spsi, cf, sf = 1.0, 0.0, 1.0, 0.0
+        for k in range(4):
             # the ground velocity at heading 0 (a, b) for this bank and sideslip; the heading
             # rotates it: y' = a sin psi + b cos psi = R sin(psi + delta), delta = atan2(b, a).
             # The bank turns part of the velocity along body z (the angle of attack) sideways
@@ -948,15 +950,21 @@ class Autopilot:
             # faster across the track than the path in the turn; the law got that inconsistency
             # through Hzeta (-5 to -7 deg of aileron), ran up to 10 m ahead of the path and then
             # trailed it by 2-4 m during the roll-out (docs/autopilot.md 7.6)
-            beta = (cos(psi) * wy - sin(psi) * wx) / U0
-            cf, sf = cos(phi), sin(phi)
+            if k:
+                cpsi, spsi, cf, sf = cos(psi), sin(psi), cos(phi), sin(phi)
+            beta = (cpsi * wy - spsi * wx) / U0
             # Kinematics.velocity(phi, theta, 0, u, beta, alpha)[:2] (see _capture_terms)
             a = ct * vbx + sf * st * beta + cf * st * vbz
             b = b0 + cf * beta - sf * vbz
             R, delta = hypot(a, b), atan2(b, a)
-            psi = math.asin(min(max(v / R, -0.9), 0.9)) - delta
+            c = v / R                       # (clipped to +-0.9 as min(max(c, -0.9), 0.9), NaN kept, no calls)
+            if c < -0.9:
+                c = -0.9
+            elif c > 0.9:
+                c = 0.9
+            psi = asin(c) - delta
             psi_dot = acc / (R * cos(psi + delta))
-            phi = math.atan(U0_Vh * psi_dot / g)
+            phi = atan(U0_Vh * psi_dot / g)
         return [phi, psi, beta, 0.0, 0.0, y_d / U0, 0.0]
 
     def _moving_path(self, z: list, z1: list) -> tuple[list, list]:

@@ -59,14 +59,16 @@ class Kinematics:
         self.Cw_u_wx, self.Cw_al_wx = float(Cw9[0][4]), float(Cw9[1][4])
         self.tan_g0 = math.tan(self.g0)
         self.gear = tuple(g["aircraft"]["gear"])
-        # eta_and_velocity's constants in one tuple (one attribute read a call, not 25), the
+        self.force_offset = tuple(map(float, force_offset))
+        # eta_and_velocity's constants in one tuple of floats (one attribute read a call, not
+        # 25, and no list indexing or slicing in the call: the same values it read before), the
         # trim gravity terms g sin(g0), g cos(g0) as the floats it computed every call
         self._eta_constants = (
             self.U0, self.g, self.ca, self.sa, self.th0, self.kappa, self.q_ad, self.A_phi_p, self.A_phi_r,
             self.A_psi_p, self.A_psi_r, self.A_beta_phi, self.A_u_th, self.A_al_th,
-            self.g * math.sin(self.g0), self.g * math.cos(self.g0), self.A_y, self.A_x, self.A_z,
-            self.Cw_beta_wy, self.Cw_u_wx, self.Cw_al_wx, self.D_lat0, self.D_lon0, self.D_lon1)
-        self.force_offset = tuple(map(float, force_offset))
+            self.g * math.sin(self.g0), self.g * math.cos(self.g0), *self.A_y[:3], *self.A_x[:3], *self.A_z[:3],
+            self.Cw_beta_wy, self.Cw_u_wx, self.Cw_al_wx, *self.D_lat0[2:5], *self.D_lon0[1:4], *self.D_lon1[1:4],
+            *self.force_offset)
         self._check_structural_zeros()
 
     def _check_structural_zeros(self) -> None:
@@ -143,7 +145,8 @@ class Kinematics:
         phi, psi, beta, p, r, yp, dR = xl
         thp, u, al, q, xp, zp, dT, dth, ds = xo
         (U0, g, ca, sa, th0, kappa, q_ad, A_phi_p, A_phi_r, A_psi_p, A_psi_r, A_beta_phi, A_u_th, A_al_th,
-         g_sin_g0, g_cos_g0, A_y, A_x, A_z, Cw_beta_wy, Cw_u_wx, Cw_al_wx, D0, E0, E1) = self._eta_constants
+         g_sin_g0, g_cos_g0, Ay0, Ay1, Ay2, Ax0, Ax1, Ax2, Az0, Az1, Az2, Cw_beta_wy, Cw_u_wx, Cw_al_wx,
+         D2, D3, D4, E01, E02, E03, E11, E12, E13, c_u, c_al, c_q) = self._eta_constants
         cos, sin = math.cos, math.sin
         theta = th0 + thp
         pb = ca * p - sa * r
@@ -167,24 +170,24 @@ class Kinematics:
         eta_al = kappa * ((gzs - g_cos_g0) / U0 + q * u - p * beta) - A_al_th * thp
         eta_q = q_ad * eta_al
         # L_BE as euler_to_dcm (its columns: l1[j], l2[j], l3[j] = m1j, m2j, m3j)
+        # (the products sf st, cf st and the sum 1 + u' made once: a * b * c is (a * b) * c)
         cp, sp = cos(psi), sin(psi)
+        sfst, cfst = sf * st, cf * st
         m10, m11, m12 = ct * cp, ct * sp, -st
-        m20, m21, m22 = sf * st * cp - cf * sp, sf * st * sp + cf * cp, sf * ct
-        m30, m31, m32 = cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct
+        m20, m21, m22 = sfst * cp - cf * sp, sfst * sp + cf * cp, sf * ct
+        m30, m31, m32 = cfst * cp + sf * sp, cfst * sp - sf * cp, cf * ct
         # runway-frame velocity / U0 (velocity())
-        vbx = (1.0 + u) * ca - al * sa
-        vbz = (1.0 + u) * sa + al * ca
+        u1 = 1.0 + u
+        vbx = u1 * ca - al * sa
+        vbz = u1 * sa + al * ca
         xd = m10 * vbx + m20 * beta + m30 * vbz
         yd = m11 * vbx + m21 * beta + m31 * vbz
         zd = m12 * vbx + m22 * beta + m32 * vbz
         # the linear position rows, their zero terms (p, r, y', dR; q, x', z' and the actuators)
         # left out (_check_structural_zeros)
-        a0, a1, a2 = A_y[:3]
-        eta_y = yd - (0.0 + a0 * phi + a1 * psi + a2 * beta)
-        a0, a1, a2 = A_x[:3]
-        eta_x = xd - (0.0 + a0 * thp + a1 * u + a2 * al)
-        a0, a1, a2 = A_z[:3]
-        eta_z = zd - (0.0 + a0 * thp + a1 * u + a2 * al)
+        eta_y = yd - (0.0 + Ay0 * phi + Ay1 * psi + Ay2 * beta)
+        eta_x = xd - (0.0 + Ax0 * thp + Ax1 * u + Ax2 * al)
+        eta_z = zd - (0.0 + Az0 * thp + Az1 * u + Az2 * al)
         # steady-wind projection at the estimated attitude (wind_stability())
         bx = m10 * wx + m11 * wy
         by = m20 * wx + m21 * wy
@@ -193,14 +196,13 @@ class Kinematics:
         xi_b = bs - Cw_beta_wy * wy
         xi_u = us - Cw_u_wx * wx
         xi_a = als - Cw_al_wx * wx
-        c_u, c_al, c_q = self.force_offset
         eta_u -= c_u
         eta_al -= c_al
         eta_q -= c_q
         # (D xi in the Euler-angle, position and actuator rows is 0: _check_structural_zeros)
-        eta_lat = [eta_phi, eta_psi, eta_beta + D0[2] * xi_b, D0[3] * xi_b, D0[4] * xi_b, eta_y, 0.0]
-        eta_lon = [eta_th, eta_u + E0[1] * xi_u + E1[1] * xi_a, eta_al + E0[2] * xi_u + E1[2] * xi_a,
-                   eta_q + E0[3] * xi_u + E1[3] * xi_a, eta_x, eta_z, 0.0, 0.0, 0.0]
+        eta_lat = [eta_phi, eta_psi, eta_beta + D2 * xi_b, D3 * xi_b, D4 * xi_b, eta_y, 0.0]
+        eta_lon = [eta_th, eta_u + E01 * xi_u + E11 * xi_a, eta_al + E02 * xi_u + E12 * xi_a,
+                   eta_q + E03 * xi_u + E13 * xi_a, eta_x, eta_z, 0.0, 0.0, 0.0]
         return eta_lat, eta_lon, (xi_b, 0.0, 0.0), (xi_u, xi_a, 0.0), (xd, yd, zd)
 
     def eta3d(self, eta_lon):
