@@ -165,6 +165,11 @@ model-lift feed-forward takes its own low-pass, flare_ground_effect_time_constan
 The autopilot's for issue 11 item 4 (session 22, branch `s22-tdloop`): the final segment's
 touchdown-point loop (flare_control.steer_final and its three constants in the gains,
 docs/autopilot.md 8.10); it does not act in the default landing: the touchdown unchanged.
+The autopilot's for issue 15 (session 22, second round, branch `s22b-speed`), code changed,
+outputs not: Kinematics.eta_and_velocity reads its constants as floats of one tuple and forms
+sf st, cf st and 1 + u' once; the capture solve skips the first pass's cos/sin of 0 and clips
+without min/max; the step's state memo is searched newest first. benchmarks/autopilot_step.py
+--baseline 0aecef7: 0 of 58,671 output values differ; the touchdown unchanged.
 A deliberate change to an FMU's model code, data or interface changes its digest: re-record it
 with the commands above and say why in the commit.
 The autopilot's and the landing re-recorded for issue 11's decrab law (branch `s22-lateral`,
