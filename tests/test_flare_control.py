@@ -265,3 +265,15 @@ def test_the_final_ramp_slides_down_to_an_aircraft_below_it_and_re_aims_its_sink
     off.start_final(10.0, 3.0, 0.64)
     off.steer_final(11.0, 1.0, 0.2, 0.64, 2.0, target - 80.0, 60.0)
     assert off.final_height(11.0) == pytest.approx(3.0 - 0.64) and off.v_final == 0.64
+
+
+def test_the_pitch_rate_factor_is_the_air_relative_path_s_and_one_when_off():
+    """docs/autopilot.md sec. 8.10: the flare path's pitch-rate feed-forward times V_g / V_air
+    (the air-relative path's rotation), head wind positive; 1 with the option off."""
+    g = load_gains()["guidance"]
+    on = FlareControl({**g, "flare_pitch_rate_air_path": 1.0}, 0.1)
+    off = FlareControl({**g, "flare_pitch_rate_air_path": 0.0}, 0.1)
+    assert off.pitch_rate_factor(50.0, 10.0) == 1.0
+    assert on.pitch_rate_factor(50.0, 10.0) == pytest.approx(50.0 / 60.0)   # head wind: slower
+    assert on.pitch_rate_factor(60.0, -5.0) == pytest.approx(60.0 / 55.0)   # tail wind: faster
+    assert on.pitch_rate_factor(60.0, 0.0) == 1.0

@@ -10,11 +10,13 @@ from __future__ import annotations
 import copy
 import math
 
+import numpy as np
 import pytest
 
 from steepland.campaign.replay import loop_scenario
-from steepland.cosim.closed_loop import fly
+from steepland.cosim.closed_loop import Scenario, fly
 from steepland_autopilot.autopilot import load_gains
+from steepland_autopilot.guidance import VERT_FINAL
 
 LONG_MAX = 518.2         # m past the GPIP: 823 m past the threshold (campaigns/robustness.toml [report])
 SINK_MAX = 3.05          # the touchdown box's sink rate
@@ -62,3 +64,31 @@ def test_the_final_touchdown_point_loop_shortens_floats(robustness, run):
     assert td["x"] < td_off["x"] - 5.0, (td, td_off)
     assert td["sink_rate"] < SINK_MAX, td
     assert 0.0 < math.degrees(td["theta"]) < PITCH_MAX_DEG, td
+
+
+def _handover_gear(run) -> float:
+    """The true main-gear height where the flare path hands over to the final segment."""
+    k = np.flatnonzero(np.asarray(run.ap["vertical_mode"]) == VERT_FINAL)
+    assert k.size, "no hand-over: touched down on the flare path"
+    return float(run.truth["height_main_gear"][k[0]])
+
+
+# docs/autopilot.md sec. 8.10 (second round): the flare path's pitch-rate feed-forward as the
+# rotation of the air-relative path (flare_pitch_rate_air_path, off by default). Nominal aircraft, no
+# turbulence; hand-over gear height (the path has 0.63 m) without / with it: calm 0.690 /
+# 0.689 m, 10 m/s head wind 1.637 / 1.230 m, 5 m/s tail wind 0.304 / 0.542 m.
+def test_the_air_path_pitch_rate_takes_the_wind_out_of_the_hand_over_height():
+    off = load_gains()
+    assert not off["guidance"]["flare_pitch_rate_air_path"]     # off by default (Table 2's sd)
+    gains = copy.deepcopy(off)
+    gains["guidance"]["flare_pitch_rate_air_path"] = 1.0
+    calm = Scenario(wind_speed=0.0, turbulence_level=0)
+    head = Scenario(wind_speed=10.0, wind_from=0.0, turbulence_level=0)
+    tail = Scenario(wind_speed=5.0, wind_from=math.pi, turbulence_level=0)
+    g = {name: (_handover_gear(fly(s, gains=off)), _handover_gear(fly(s, gains=gains)))
+         for name, s in (("calm", calm), ("head", head), ("tail", tail))}
+    assert g["calm"][1] == pytest.approx(g["calm"][0], abs=0.02), g       # no wind: the same law
+    ref = g["calm"][1]
+    assert g["head"][0] - ref > 0.5, g                                     # the effect it is for
+    assert g["head"][1] - ref < 0.7 * (g["head"][0] - ref), g              # head wind: handed over lower
+    assert ref - g["tail"][1] < 0.6 * (ref - g["tail"][0]), g              # tail wind: less low

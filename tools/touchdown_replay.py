@@ -10,7 +10,9 @@ random (seeded), so that the long tail is resolved and the rest of the distribut
         --guidance flare_final_follow_down=0 --csv before.csv
     python tools/touchdown_replay.py --compare before.csv after.csv
 
-Touchdown x is metres past the GPIP (long limit 518.2 m: 823 m past the threshold)."""
+Touchdown x is metres past the GPIP (long limit 518.2 m: 823 m past the threshold). Each row also
+has where the flare path handed over to the final segment (true x and main-gear height; the path
+has 0.63 m there), NaN for a run that touched down on the flare path."""
 
 from __future__ import annotations
 
@@ -23,6 +25,8 @@ import statistics as st
 import sys
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
@@ -30,10 +34,12 @@ from steepland.campaign.replay import loop_scenario  # noqa: E402
 from steepland.campaign.spec import ResolvedCampaign, load  # noqa: E402
 from steepland.cosim.closed_loop import fly  # noqa: E402
 from steepland_autopilot.autopilot import load_gains  # noqa: E402
+from steepland_autopilot.guidance import VERT_FINAL  # noqa: E402
 
 LONG_X = 518.2          # m past the GPIP (campaigns/robustness.toml [report]: 823 m past the threshold)
 WATCH_X = 480.0         # m: the long-landing protection's threshold, a tail margin to count
-COLUMNS = ("run", "level", "x", "sink", "pitch_deg", "mass", "cg_mac", "ground_effect", "head_wind")
+COLUMNS = ("run", "level", "x", "sink", "pitch_deg", "mass", "cg_mac", "ground_effect", "head_wind",
+           "handover_x", "handover_gear")
 
 
 def replay_set(report: str | Path, levels: set[int], n: int, seed: int) -> list[int]:
@@ -47,28 +53,44 @@ def replay_set(report: str | Path, levels: set[int], n: int, seed: int) -> list[
     return sorted(longest + random.Random(seed).sample(rest, min(n, len(rest))))
 
 
+def handover(r) -> tuple[float, float]:
+    """Where the flare path hands over to the final segment: the true x (m past the GPIP) and
+    main-gear height there (NaN if the aircraft touched down on the flare path itself)."""
+    mode = np.asarray(r.ap["vertical_mode"])
+    k = np.flatnonzero(mode == VERT_FINAL)
+    if k.size == 0:
+        return math.nan, math.nan
+    return float(r.truth["x_rwy"][k[0]]), float(r.truth["height_main_gear"][k[0]])
+
+
 def fly_run(rc: ResolvedCampaign, run: int, gains: dict) -> dict:
     p = rc.parameters(run)
-    td = fly(loop_scenario(p), gains=gains).touchdown
+    r = fly(loop_scenario(p), gains=gains)
+    td = r.touchdown
+    hx, hg = handover(r)
     return {"run": run, "level": int(p["wind.turbulence_level"]),
             "x": td["x"] if td["happened"] else math.nan,
             "sink": td["sink_rate"] if td["happened"] else math.nan,
             "pitch_deg": math.degrees(td["theta"]) if td["happened"] else math.nan,
             "mass": p["aircraft.mass"], "cg_mac": p["aircraft.cg_mac"],
             "ground_effect": p["aircraft.ground_effect"],
-            "head_wind": p["wind.wind_speed"] * math.cos(p["wind.wind_from"])}
+            "head_wind": p["wind.wind_speed"] * math.cos(p["wind.wind_from"]),
+            "handover_x": hx, "handover_gear": hg}
 
 
 def summary(rows: list[dict]) -> str:
     x = [r["x"] for r in rows if not math.isnan(r["x"])]
     s = [r["sink"] for r in rows if not math.isnan(r["sink"])]
     th = [r["pitch_deg"] for r in rows if not math.isnan(r["pitch_deg"])]
+    # (a csv of before the hand-over columns has none)
+    hg = [r["handover_gear"] for r in rows if not math.isnan(r.get("handover_gear", math.nan))]
     if len(x) < 2:
         return f"n {len(rows)}, landed {len(x)}"
+    ho = f"; hand-over {len(hg)}, gear {st.mean(hg):.2f} +- {st.stdev(hg):.2f} m" if len(hg) > 1 else ""
     return (f"n {len(rows)} landed {len(x)}: x {st.mean(x):.1f} +- {st.stdev(x):.1f} m, max {max(x):.1f}, "
             f"> {WATCH_X:.0f} m {sum(v > WATCH_X for v in x)}, > {LONG_X} m {sum(v > LONG_X for v in x)}; "
             f"sink {st.mean(s):.3f} m/s, max {max(s):.2f}, > 2 m/s {sum(v > 2.0 for v in s)}; "
-            f"pitch {min(th):.1f}..{max(th):.1f} deg")
+            f"pitch {min(th):.1f}..{max(th):.1f} deg{ho}")
 
 
 def by_level(rows: list[dict]) -> list[tuple[str, list[dict]]]:

@@ -1042,6 +1042,9 @@ class Autopilot:
             sl = self.flare.slope(xs)
             h_d, hdot_d, gam = self.flare.height(xs), sl * xdot, math.atan(sl)
             q_d = self.flare.curvature(xs) * xdot / (1.0 + sl * sl)
+            if self.flare_ctl.air_path_rate:   # the wind estimate along u (eq 115's), as head wind
+                w_u = self._wind_u(self._state_memo(Xl, Xo)) + self.eta_pred[3][0]
+                q_d *= self.flare_ctl.pitch_rate_factor(xdot, w_u * U0)
         else:  # final segment and after the (estimated) touchdown: constant sink rate
             if vm == gd.VERT_FINAL:
                 self._steer_final(t, e)

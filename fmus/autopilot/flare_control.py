@@ -43,6 +43,9 @@ steepland/data/autopilot_design.toml [guidance]:
   where it is (`flare_final_steer`), and a ramp above an aircraft that has stopped sinking
   faster than it slides down to it (`flare_final_follow_down`) instead of pulling it back
   up into the ground cushion, where it floated (docs/autopilot.md sec. 8.10);
+* the flare path's pitch-rate feed-forward taken as the rotation of the air-relative path
+  (`flare_pitch_rate_air_path`, pitch_rate_factor): in a head wind the inertial path's rate
+  pitched the aircraft up ahead of the path, which then handed over high (sec. 8.10);
 * a long-landing protection: below `flare_long_protect_gear_height` the touchdown point
   is predicted from the estimated gear height, sink rate and ground speed; once it passes
   `flare_long_protect_x` the lever runs to idle past the speed hold, the final segment may
@@ -89,6 +92,9 @@ class FlareControl:
         self.hold_max = math.radians(float(guidance.get("flare_speed_hold_max_deg", 1.0e3)))
         self.final_sink_max = float(guidance.get("flare_final_sink_rate_max", 0.0))
         self.final_restart = bool(guidance.get("flare_final_integral_restart", 0.0))
+        # the flare path's pitch-rate feed-forward as the rotation of the air-relative path
+        # (pitch_rate_factor): 1 on, 0 the inertial path's (the paper's eq 117 kinematics)
+        self.air_path_rate = bool(guidance.get("flare_pitch_rate_air_path", 0.0))
         self.final_target_x = float(guidance.get("flare_final_target_x", guidance.get("flare_aim_x", 0.0)))
         # the final segment's touchdown-point loop (steer_final): the sink rate re-aimed at
         # every step (1) or only at the hand-over (0), and the ramp slid down to an aircraft
@@ -179,6 +185,19 @@ class FlareControl:
                 self.h_ramp, self.t_ramp, self.v_final = self.final_height(t), t, v
         if self.final_follow and h < self.final_height(t) and sink_rate <= self.v_final:
             self.h_ramp, self.t_ramp = h, t
+
+    def pitch_rate_factor(self, ground_speed: float, head_wind: float) -> float:
+        """The factor on the flare path's pitch-rate feed-forward (curvature x ground speed,
+        the inertial path's rotation): with air_path_rate, V_g / (V_g + head_wind), the
+        rotation of the air-relative path. At a held angle of attack the attitude follows the
+        air-relative path angle, about h_dot / V_air with h_dot = slope x V_g, which turns at
+        curvature x V_g^2 / V_air: in a head wind slower than the inertial path. Fed the
+        inertial rate, the aircraft pitched up ahead of the path in the pull-up (gear 40-10 m)
+        and reached the hand-over high, 0.76 m per 10 m/s of head wind (docs/autopilot.md
+        sec. 8.10)."""
+        if not self.air_path_rate:
+            return 1.0
+        return ground_speed / max(ground_speed + head_wind, 1.0)
 
     def final_height(self, t: float) -> float:
         """The final segment's height command at t: the ramp at the sink rate v_final."""

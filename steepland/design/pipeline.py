@@ -237,7 +237,7 @@ def gains_dict(design: Design) -> dict:
                                          "flare_retard_gear_height", "flare_retard_rate_dps",
                                          "flare_retard_speed_drop", "flare_integral_gear_height",
                                          "flare_final_sink_rate_max", "flare_final_target_x", "flare_final_steer",
-                                         "flare_final_follow_down", "flare_final_steer_target_x",
+                                         "flare_final_follow_down", "flare_final_steer_target_x", "flare_pitch_rate_air_path",
                                          "flare_final_integral_restart", "flare_speed_hold_gain_deg_per_mps",
                                          "flare_speed_hold_time_constant_s", "flare_speed_hold_max_deg",
                                          "flare_ground_effect_feedforward", "flare_gust_turbulence_factor",
