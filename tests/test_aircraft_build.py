@@ -98,7 +98,8 @@ def test_the_md11_autopilot_is_designed_by_the_pipeline_and_stable():
         assert all(s["max_eig"] < 1.0 for s in g[axis]["filter"]["gains"].values())
     # no hand tuning: the default configuration's weights; md11_design.toml beside the data
     # gives only the MD-11's measured touchdown pitch rise and the ground-effect model's
-    # feed-forward shares, measured on its campaign (docs/md11-data.md, docs/autopilot.md 8.7)
+    # feed-forward shares, measured on its campaign (docs/md11-data.md, docs/autopilot.md 8.7),
+    # and the B-737's final-segment touchdown-point loop off (docs/md11-data.md, session 22)
     import tomllib
 
     from steepland.design.pipeline import DEFAULT_CONFIG
@@ -108,10 +109,12 @@ def test_the_md11_autopilot_is_designed_by_the_pipeline_and_stable():
     over = tomllib.loads(aircraft_data.resolve("md11").with_name("md11_design.toml").read_text())
     assert over == {"guidance": {"flare_touchdown_pitch_rise": 0.109,
                                  "flare_ground_effect_feedforward": 1.25,
-                                 "flare_gust_turbulence_factor": 0.5},
+                                 "flare_gust_turbulence_factor": 0.5,
+                                 "flare_final_steer": 0.0, "flare_final_follow_down": 0.0},
                     "longitudinal": {"filter": {"ground_effect_scale": 1.0}}}
     assert g["ground_effect"]["scale"] == 1.0
     assert g["guidance"]["flare_touchdown_pitch_rise"] == 0.109
+    assert g["guidance"]["flare_final_steer"] == 0.0 and g["guidance"]["flare_final_follow_down"] == 0.0
 
 
 def test_a_design_file_beside_the_data_overrides_the_default_weights(tmp_path):
