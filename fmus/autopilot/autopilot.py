@@ -432,8 +432,8 @@ class Autopilot:
                 e_o[3] += ge[2]
         return e_l, e_o, xi_l, xi_o
 
-    def _x3d(self, xo: list) -> list:
-        x = xo                                      # (Python floats: the same sums as numpy's scalars)
+    def _x3d(self, x: list) -> list:
+        # (Python floats: the same sums as numpy's scalars)
         return [x[0], x[1], x[2], x[3], x[5] + self.tan_g0 * x[4], x[6], x[7], x[8]]
 
     def _read(self, m) -> tuple[dict, dict]:
@@ -857,7 +857,7 @@ class Autopilot:
             # a sink-rate command from where the aircraft is
             self._start_final(t, e)
         if self.vert_mode in (gd.VERT_FLARE, gd.VERT_FINAL):
-            gear = e["h"] - self.kin.gear_offset(e["phi"], e["theta"])
+            gear = self._gear_height(e)
             # the long-landing protection watches the final segment only: on the flare path
             # the sink rate falls with the path's own curvature, and a prediction from it
             # fired in a third of Table 2's landings (docs/autopilot.md 8.8)
@@ -880,15 +880,20 @@ class Autopilot:
             self.t_decrab = t
             self.psi_crab = float(self.z_lat[1])
 
+    def _gear_height(self, e: dict) -> float:
+        """The estimated height of the lower main-gear tyre above the runway (m), from the
+        estimates e."""
+        return e["h"] - self.kin.gear_offset(e["phi"], e["theta"])
+
     def _start_final(self, t: float, e: dict) -> None:
         """The final segment's constant sink-rate ramp, from the estimated height (sec. 8.3)."""
-        gear = e["h"] - self.kin.gear_offset(e["phi"], e["theta"])
+        gear = self._gear_height(e)
         v = self.flare_ctl.final_sink_rate(self.params["touchdown_sink_rate"], gear, e["x"] - self.flare_shift, e["vx"])
         self.flare_ctl.start_final(t, e["h"], v)
 
-    def _steer_final(self, t: float, e: dict) -> None:
-        """The final segment's touchdown-point loop (sec. 8.10), from the estimates."""
-        gear = e["h"] - self.kin.gear_offset(e["phi"], e["theta"])
+    def _steer_final(self, t: float, e: dict, gear: float) -> None:
+        """The final segment's touchdown-point loop (sec. 8.10), from the estimates and the
+        estimated gear height."""
         self.flare_ctl.steer_final(t, e["h"], e["vz"], self.params["touchdown_sink_rate"], gear, e["x"] - self.flare_shift, e["vx"])
 
     # ---- desired paths and the law --------------------------------------------------------
@@ -1043,6 +1048,7 @@ class Autopilot:
         x, xdot = e["x"], e["vx"]
         vm = self.vert_mode
         q_d = 0.0
+        gear = self._gear_height(e) if vm >= gd.VERT_FLARE else math.nan   # (the final loop's and the flare's)
         if vm == gd.VERT_ALT_HOLD:
             h_d, hdot_d, gam = self.h_hold, 0.0, 0.0
         elif vm in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK):
@@ -1062,7 +1068,7 @@ class Autopilot:
                 q_d *= self.flare_ctl.pitch_rate_factor(xdot, w_u * U0)
         else:  # final segment and after the (estimated) touchdown: constant sink rate
             if vm == gd.VERT_FINAL:
-                self._steer_final(t, e)
+                self._steer_final(t, e, gear)
             v_td = self.flare_ctl.v_final
             h_d = self.flare_ctl.final_height(t)
             hdot_d = -v_td
@@ -1070,7 +1076,6 @@ class Autopilot:
             gam = -math.asin(min(v_td / vg, 0.5))
         retard = False
         if vm >= gd.VERT_FLARE:
-            gear = e["h"] - self.kin.gear_offset(e["phi"], e["theta"])
             h_d = self.flare_ctl.height_command(e["h"], h_d, gear)
             retard = self.flare_ctl.update_retard(gear)
             self.long_elevator = self.flare_ctl.long_elevator(e["h"] - h_d, -hdot_d, e["vz"])
@@ -1244,7 +1249,7 @@ class Autopilot:
         z_lat = self.z_lat
         o.update(
             x_est=e["x"], y_est=e["y"], height_est=e["h"],
-            height_main_gear_est=e["h"] - self.kin.gear_offset(e["phi"], e["theta"]),
+            height_main_gear_est=self._gear_height(e),
             vx_est=e["vx"], vy_est=e["vy"], vz_est=e["vz"], phi_est=e["phi"], theta_est=e["theta"],
             psi_est=e["psi"], p_est=ca * p_s - sa * r_s, q_est=xo[3], r_est=sa * p_s + ca * r_s,
             beta_est=e["beta"], alpha_est=self.alpha0 + e["alpha"],
