@@ -26,13 +26,16 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tools"))
+
+from replay_runs import BOX  # noqa: E402
 
 from steepland.campaign.replay import loop_scenario  # noqa: E402
 from steepland.campaign.spec import ResolvedCampaign, load  # noqa: E402
 from steepland.cosim.closed_loop import fly  # noqa: E402
 from steepland.design.pipeline import gains_dict, load_config, run_design  # noqa: E402
 
-BANK_LIMIT_DEG, SINK_MAX, SEVERE = 11.3, 3.05, 5
+BANK_LIMIT_DEG, SINK_MAX, SEVERE = BOX["bank_deg"], BOX["sink_rate_max"], 5
 
 
 def pick_runs(report: str, n_random: int, seed: int) -> tuple[list[int], list[int]]:

@@ -29,6 +29,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tools"))
+
+from replay_runs import BOX, THRESHOLD  # noqa: E402
 
 from steepland.campaign.replay import loop_scenario  # noqa: E402
 from steepland.campaign.spec import ResolvedCampaign, load  # noqa: E402
@@ -36,7 +39,7 @@ from steepland.cosim.closed_loop import fly  # noqa: E402
 from steepland_autopilot.autopilot import load_gains  # noqa: E402
 from steepland_autopilot.guidance import VERT_FINAL  # noqa: E402
 
-LONG_X = 518.2          # m past the GPIP (campaigns/robustness.toml [report]: 823 m past the threshold)
+LONG_X = BOX["long_m"] - THRESHOLD   # m past the GPIP: 518.2 (campaigns/robustness.toml [report])
 WATCH_X = 480.0         # m: the long-landing protection's threshold, a tail margin to count
 COLUMNS = ("run", "level", "x", "sink", "pitch_deg", "mass", "cg_mac", "ground_effect", "head_wind",
            "handover_x", "handover_gear")
