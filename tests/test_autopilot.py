@@ -503,7 +503,7 @@ SCENARIOS = {
                                                             psi0=30.0 * DEG)),
 }
 FAST = ("head wind", "tail wind, shear", "40 deg intercept", "master holds the outputs 0.1 s",
-        "glideslope from above")
+        "glideslope from above", "no filter warm-up")
 
 
 def _lands(kw, x_max=600.0):

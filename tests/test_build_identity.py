@@ -191,7 +191,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fc30628f0b8496f1bcdd497a0ce86f1dd456c0870e73ac11bdfa827ee62ddcf3",
-    "autopilot": "2411bb509106e40bc15f892f93000ca4d3bcfaf0a1f1f263199f2175437319b7",
+    "autopilot": "dc3636596ae2ee389aeaeabce36312407ec351471e45be5f17031924c8689abe",
     "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
     "wind": "769b736c37a8aa6f730e642a25ebb939d48cc0f2705195a611f1ccf3b5e468b1",
 }

@@ -63,6 +63,47 @@ def test_the_paper_30_deg_capture_path_does_not_overshoot():
     assert max(ys) <= 0.5
 
 
+def _path_crossing_and_bank(y0, y0dot, tau):
+    ts = np.linspace(0.0, 15.0 * tau, 3001)
+    pts = [gd.localizer_capture_path(t, y0, y0dot, tau) for t in ts]
+    side = -math.copysign(1.0, y0)
+    return max(side * p[0] for p in pts), math.atan(max(abs(p[2]) for p in pts) / G)
+
+
+@pytest.mark.parametrize("y0, y0dot", [(-341.0, 34.73), (-349.9, 34.73), (250.0, -30.0)])
+def test_a_capture_inside_its_curve_banks_more_instead_of_crossing_the_centerline(y0, y0dot):
+    """341 m off at 34.7 m/s (the 30 deg intercept engaged at once, before the wind estimate has
+    converged): every 15 deg path crosses the centerline (23 m); with the ceiling the path
+    stays on its side within LOC_PATH_CROSSING plus the sampling's error, inside the ceiling."""
+    bank = gd.LOC_CAPTURE_BANK
+    amax, ceiling = G * math.tan(bank), G * math.tan(bank + gd.LOC_CAPTURE_BANK_MARGIN)
+    tau15 = gd.localizer_capture_time_constant(y0, y0dot, amax)
+    tau = gd.localizer_capture_time_constant(y0, y0dot, amax, ceiling)
+    cross15, _ = _path_crossing_and_bank(y0, y0dot, tau15)
+    cross, peak = _path_crossing_and_bank(y0, y0dot, tau)
+    assert cross15 > 5.0 * gd.LOC_PATH_CROSSING
+    assert tau < tau15 and cross <= gd.LOC_PATH_CROSSING + 0.1
+    assert bank < peak <= bank + gd.LOC_CAPTURE_BANK_MARGIN + 1e-3
+
+
+def test_a_capture_that_does_not_cross_keeps_its_bank_limited_path():
+    amax = G * math.tan(gd.LOC_CAPTURE_BANK)
+    for y0, y0dot in ((-315.0, 31.0), (-386.9, 34.59), (-300.0, 5.0)):
+        assert gd.localizer_capture_time_constant(y0, y0dot, amax, 2.0 * amax) == \
+            gd.localizer_capture_time_constant(y0, y0dot, amax)
+
+
+def test_a_capture_beyond_the_ceiling_takes_the_ceiling_path():
+    """200 m off at 35 m/s cannot be flown in without crossing even at 20 deg: the path is the
+    ceiling's (the least crossing the ceiling allows), not the 15 deg one (199 m across)."""
+    amax, ceiling = G * math.tan(gd.LOC_CAPTURE_BANK), G * math.tan(gd.LOC_CAPTURE_BANK + gd.LOC_CAPTURE_BANK_MARGIN)
+    tau = gd.localizer_capture_time_constant(-200.0, 35.0, amax, ceiling)
+    cross, peak = _path_crossing_and_bank(-200.0, 35.0, tau)
+    cross15, _ = _path_crossing_and_bank(-200.0, 35.0, gd.localizer_capture_time_constant(-200.0, 35.0, amax))
+    assert cross < 0.5 * cross15 and peak <= gd.LOC_CAPTURE_BANK + gd.LOC_CAPTURE_BANK_MARGIN + 1e-3
+    assert gd.localizer_capture_time_constant(-200.0, 35.0, amax, ceiling * 1.2) < tau
+
+
 def test_default_landing_with_the_capture_path_keeps_the_bank_and_the_touchdown():
     """The default scenario flies the capture within the path's bank (the paper's capture,
     localizer_capture_bank = 0, reaches 17 deg) and lands where the paper's capture does."""

@@ -824,7 +824,8 @@ class Autopilot:
                 if parallel:      # on estimates that have not converged yet: a smaller bank
                     bank = min(bank, gd.PARALLEL_CAPTURE_BANK)
                 self.loc_tau = gd.localizer_capture_time_constant(
-                    self.loc_y0, self.loc_y0dot, self.kin.g * math.tan(bank)) if bank > 0.0 else math.nan
+                    self.loc_y0, self.loc_y0dot, self.kin.g * math.tan(bank),
+                    self.kin.g * math.tan(bank + gd.LOC_CAPTURE_BANK_MARGIN)) if bank > 0.0 else math.nan
         elif self.lat_mode == gd.LAT_CAPTURE:
             if abs(e["y"]) < 3.0 and abs(e["vy"]) < 0.5:
                 self.lat_mode = gd.LAT_TRACK

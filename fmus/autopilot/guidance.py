@@ -146,17 +146,58 @@ def localizer_capture_path(t: float, y0: float, y0dot: float, tau: float,
     return _quadruple_pole(t - t1, *tail, LOC_TAIL_RATIO * tau)[:3]
 
 
-def localizer_capture_time_constant(y0: float, y0dot: float, accel_max: float) -> float:
+def _capture_path_peaks(y0: float, y0dot: float, tau: float) -> tuple[float, float]:
+    """(largest |cross-track acceleration|, how far it crosses the centerline) of
+    localizer_capture_path over ten time constants, sampled at tau / 10."""
+    tail = localizer_capture_tail_start(y0, y0dot, tau)
+    side = -1.0 if y0 > 0.0 else 1.0
+    peak, cross = 0.0, 0.0
+    for i in range(101):
+        y, _, acc = localizer_capture_path(tau * i / 10.0, y0, y0dot, tau, tail)
+        peak, cross = max(peak, abs(acc)), max(cross, side * y)
+    return peak, cross
+
+
+def localizer_capture_time_constant(y0: float, y0dot: float, accel_max: float,
+                                    accel_ceiling: float | None = None) -> float:
     """The shortest time constant of localizer_capture_path, from LOC_TAU_MIN up in 5 %
     steps, whose largest cross-track acceleration is at most accel_max (g tan of the
-    capture bank); LOC_TAU_MAX if none is."""
+    capture bank); LOC_TAU_MAX if none is.
+
+    With accel_ceiling: a capture that starts inside its curve (a cross-track velocity
+    too large for its offset: eq 111 met on estimates that had not converged yet, or a
+    late engagement) has no path within accel_max that does not cross the centerline,
+    and the aircraft follows it across (23 m from 341 m off at 34.7 m/s, docs/autopilot.md
+    7.11). Then the longest shorter time constant whose path crosses by at most
+    LOC_PATH_CROSSING is taken, its acceleration up to accel_ceiling; if even that
+    crosses, the one whose acceleration is at the ceiling."""
     tau = LOC_TAU_MIN
     while tau < LOC_TAU_MAX:
-        peak = max(abs(localizer_capture_path(tau * i / 10.0, y0, y0dot, tau)[2]) for i in range(101))
+        peak, cross = _capture_path_peaks(y0, y0dot, tau)
         if peak <= accel_max:
-            return tau
+            break
         tau *= 1.05
-    return LOC_TAU_MAX
+    else:
+        return LOC_TAU_MAX
+    if accel_ceiling is None or cross <= LOC_PATH_CROSSING:
+        return tau
+    while tau > LOC_TAU_MIN:
+        shorter = max(tau / 1.05, LOC_TAU_MIN)
+        peak, cross = _capture_path_peaks(y0, y0dot, shorter)
+        if peak > accel_ceiling:
+            return tau
+        tau = shorter
+        if cross <= LOC_PATH_CROSSING:
+            break
+    return tau
+
+
+#: how far (m) a capture path may cross the centerline before its bank is raised toward
+#: the ceiling (localizer_capture_time_constant); the default capture's path crosses by 0
+LOC_PATH_CROSSING = 0.5
+#: the ceiling is the capture bank plus this: 20 deg for the 15 deg path, inside the
+#: 25-30 deg airline autopilots use for a localizer capture (LOC_CAPTURE_BANK)
+LOC_CAPTURE_BANK_MARGIN = math.radians(5.0)
 
 
 #: a straight-in approach parallel to the centerline (issue 12): heading within this of the

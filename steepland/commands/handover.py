@@ -95,7 +95,11 @@ def handover_markdown(gains: dict, md, aircraft: str) -> str:
               f"{math.degrees(gd.LOC_CAPTURE_BANK):.0f} deg): from the capture on, the desired offset decays "
               "from the aircraft's offset and cross-track velocity, starting wings level, with a cross-track "
               "acceleration of at most g tan(localizer_capture_bank); 0 gives the paper's capture (the law "
-              "takes the offset and heading error as it finds them).",
+              "takes the offset and heading error as it finds them). A capture that starts inside its curve "
+              "(a cross-track velocity too large for its offset, e.g. engaged on unconverged estimates) "
+              f"would cross the centerline at that bank: its path may bank up to "
+              f"{math.degrees(gd.LOC_CAPTURE_BANK_MARGIN):.0f} deg more so that it crosses by at most "
+              f"{gd.LOC_PATH_CROSSING:.1f} m.",
               f"* Parallel offset approach: with the heading within {math.degrees(gd.PARALLEL_HEADING):.0f} deg "
               f"of the crab heading and 0 < |y| <= {gd.PARALLEL_OFFSET_MAX:.0f} m, the right-hand side of eq 111 "
               f"is about 0 and eq 111 cannot be met. The capture path then engages the localizer "
