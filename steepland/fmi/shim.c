@@ -163,6 +163,26 @@ static const char *STATE_NAME[] = {"instantiated", "initialization mode", "stepp
 
 typedef struct { fmi2FMUstate inner; double next_time; } SavedState;
 struct Shim;
+typedef struct _object PyObject;
+
+/* One block of value references the host gets or sets while stepping, and the layer's
+ * callable for it (NULL: the layer declined, the block takes pythonfmu's path). */
+#define DIRECT_BLOCKS 16
+typedef struct {
+    char kind;
+    int setting;
+    size_t n;
+    fmi2ValueReference *vr;
+    PyObject *fn;
+} DirectBlock;
+
+/* The layer's direct calls (slave.py _direct_calls), taken once per Python model object. */
+typedef struct {
+    int tried;                 /* asked since the model object was made (instantiate, reset) */
+    PyObject *slave, *do_step, *log_queue, *bind;  /* NULL slave: not available */
+    DirectBlock blocks[DIRECT_BLOCKS];
+    size_t n_blocks;
+} Direct;
 
 /* What pythonfmu's instance logs through. It outlives the Shim that created it: a freed
  * instance's pythonfmu half is kept for the next fmi2Instantiate (see POOL). */
@@ -181,6 +201,7 @@ typedef struct Shim {
     char *name;
     State state;
     fmi2Status logged;                /* worst status the inner logged during the current call */
+    int probing;                      /* asking for the direct calls: the inner's messages are not the call's */
     int inner_broken;                 /* pythonfmu returned fmi2Fatal: its instance is half freed */
     char reason[512];                 /* the first error, repeated when later calls are refused */
     double start_time, next_time;     /* next_time NaN: unknown (a deserialised state) */
@@ -189,6 +210,7 @@ typedef struct Shim {
     char **categories;
     SavedState *states;
     size_t n_states, cap_states;
+    Direct direct;
     struct Shim *next;
 } Shim;
 
@@ -314,7 +336,6 @@ FMI2_FUNCTIONS(INNER)
 
 /* The pieces of the Python C API the shim needs, resolved at run time: the shim
  * itself must load in a process that has no libpython. */
-typedef struct _object PyObject;
 
 static int python_error_text(void *py, char *out, size_t size) {
     void (*fetch)(PyObject **, PyObject **, PyObject **) = dlsym(py, "PyErr_Fetch");
@@ -445,6 +466,10 @@ static void inner_logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Stat
     Shim *s = env ? ((Link *)env)->owner : NULL;
     (void)name;
     if (!s || !message) return;
+    if (s->probing) {
+        s->probing = 2; /* the layer refused: it has no direct calls */
+        return;
+    }
     if (status > s->logged && status <= fmi2Fatal) s->logged = status;
     if (status >= fmi2Error && !s->reason[0]) snprintf(s->reason, sizeof s->reason, "%s", message);
     if (!s->host.logger) return;
@@ -471,6 +496,271 @@ static void free_categories(Shim *s) {
 /* ---- instantiate and free ------------------------------------------------- */
 
 #define CALL(name, ...) (((fmi2Status(*)())p_##name)(__VA_ARGS__))
+
+/* ---- direct calls ------------------------------------------------------------
+ * pythonfmu's binary marshals every call anew: a Python int per value reference through
+ * Py_BuildValue, the method looked up by its name, the log queue's field names made as
+ * strings; and the layer's get_real then makes a tuple of the value references to find its
+ * cached getter. About as much work as the layer's own get or set, on every call of the
+ * hot loop. So while an instance steps, the shim calls the layer's callables itself
+ * (slave.py, _direct_calls): do_step with the two times, and per block of value references
+ * one callable the layer made once for it (an attrgetter for a get, a dict update for a
+ * set); it drains the log queue after each call as pythonfmu does. They are taken once per
+ * Python model object: the shim sets the reserved String DIRECT_VR, and the next
+ * fmi2GetFMUstate of pythonfmu (which returns what the layer's _get_fmu_state returns, as
+ * a new reference, and takes nothing else from it) hands them over. The same Python code
+ * computes the same values; every other call, and every call outside the stepping state,
+ * takes pythonfmu's path, and so does a block the layer declines (a set of parameters). */
+#define STEEPLAND_DIRECT_VR 2147483645u /* slave.py DIRECT_VR */
+
+static struct {
+    int resolved, ok;
+    int (*gil_ensure)(void);
+    void (*gil_release)(int);
+    void (*incref)(PyObject *);
+    void (*decref)(PyObject *);
+    PyObject *(*vectorcall)(PyObject *, PyObject *const *, size_t, PyObject *);
+    PyObject *(*float_from)(double);
+    double (*float_as)(PyObject *);
+    PyObject *(*long_from)(long);
+    long (*long_as)(PyObject *);
+    PyObject *(*number_long)(PyObject *);
+    PyObject *(*bool_from)(long);
+    int (*is_true)(PyObject *);
+    PyObject *(*tuple_new)(ptrdiff_t);
+    int (*tuple_set)(PyObject *, ptrdiff_t, PyObject *);
+    ptrdiff_t (*tuple_size)(PyObject *);
+    PyObject *(*tuple_get)(PyObject *, ptrdiff_t);
+    ptrdiff_t (*list_size)(PyObject *);
+    PyObject *(*list_get)(PyObject *, ptrdiff_t);
+    int (*list_set_slice)(PyObject *, ptrdiff_t, ptrdiff_t, PyObject *);
+    PyObject *(*getattr)(PyObject *, const char *);
+    const char *(*utf8)(PyObject *);
+    PyObject *(*err_occurred)(void);
+    void (*err_clear)(void);
+    PyObject *none;
+} py;
+
+/* the Python C API of the process's interpreter (a Python host's, or the one ensure_python loaded) */
+static int py_resolve(void) {
+    pthread_mutex_lock(&registry);
+    if (!py.resolved) {
+        py.resolved = 1;
+        py.ok = 1;
+#define PYSYM(field, name) \
+    if (py.ok && !(*(void **)&py.field = dlsym(RTLD_DEFAULT, name))) py.ok = 0;
+        PYSYM(gil_ensure, "PyGILState_Ensure") PYSYM(gil_release, "PyGILState_Release")
+        PYSYM(incref, "Py_IncRef") PYSYM(decref, "Py_DecRef") PYSYM(vectorcall, "PyObject_Vectorcall")
+        PYSYM(float_from, "PyFloat_FromDouble") PYSYM(float_as, "PyFloat_AsDouble")
+        PYSYM(long_from, "PyLong_FromLong") PYSYM(long_as, "PyLong_AsLong") PYSYM(number_long, "PyNumber_Long")
+        PYSYM(bool_from, "PyBool_FromLong") PYSYM(is_true, "PyObject_IsTrue") PYSYM(tuple_new, "PyTuple_New")
+        PYSYM(tuple_set, "PyTuple_SetItem") PYSYM(tuple_size, "PyTuple_Size") PYSYM(tuple_get, "PyTuple_GetItem")
+        PYSYM(list_size, "PyList_Size") PYSYM(list_get, "PyList_GetItem") PYSYM(list_set_slice, "PyList_SetSlice")
+        PYSYM(getattr, "PyObject_GetAttrString") PYSYM(utf8, "PyUnicode_AsUTF8")
+        PYSYM(err_occurred, "PyErr_Occurred") PYSYM(err_clear, "PyErr_Clear") PYSYM(none, "_Py_NoneStruct")
+#undef PYSYM
+    }
+    int ok = py.ok;
+    pthread_mutex_unlock(&registry);
+    return ok;
+}
+
+/* The layer's log messages, as pythonfmu's clearLogBuffer passes them on (GIL held). */
+static void direct_drain(Shim *s) {
+    PyObject *queue = s->direct.log_queue;
+    ptrdiff_t n = py.list_size(queue);
+    for (ptrdiff_t i = 0; i < n; i++) {
+        PyObject *m = py.list_get(queue, i);
+        PyObject *status = m ? py.getattr(m, "status") : NULL;
+        PyObject *category = m ? py.getattr(m, "category") : NULL;
+        PyObject *msg = m ? py.getattr(m, "msg") : NULL;
+        long st = status ? py.long_as(status) : (long)fmi2Error;
+        const char *cat = category ? py.utf8(category) : NULL;
+        const char *text = msg ? py.utf8(msg) : NULL;
+        py.err_clear();
+        inner_logger(s->link, s->name, st >= fmi2OK && st <= fmi2Fatal ? (fmi2Status)st : fmi2Error,
+                     cat ? cat : "", text ? text : "(a log message the shim could not read)");
+        if (status) py.decref(status);
+        if (category) py.decref(category);
+        if (msg) py.decref(msg);
+    }
+    if (n > 0) py.list_set_slice(queue, 0, n, NULL);
+    py.err_clear();
+}
+
+/* A direct call raised (the layer catches what the model raises, so this is the layer's own
+ * failure): fmi2Error with the exception's text (GIL held). */
+static fmi2Status direct_raised(Shim *s, const char *call) {
+    char err[1024];
+    if (!python_error_text(RTLD_DEFAULT, err, sizeof err)) snprintf(err, sizeof err, "unknown error");
+    direct_drain(s);
+    return fail(s, "%s: the FMU layer raised %s", call, err);
+}
+
+/* Whether the direct calls of s's Python model object are at hand; asks the layer once. */
+static int direct_ready(Shim *s) {
+    Direct *d = &s->direct;
+    if (d->slave) return 1;
+    if (d->tried || !py_resolve()) return 0;
+    d->tried = 1;
+    fmi2ValueReference vr = STEEPLAND_DIRECT_VR;
+    fmi2String none = "";
+    fmi2FMUstate handed = NULL;
+    /* A layer without direct calls (another build's modules, which pythonfmu's one interpreter
+     * per process may run instead of this FMU's own) refuses the String with a logged error:
+     * the instance then simply keeps pythonfmu's path, and the message is not passed on. */
+    s->probing = 1;
+    int asked = CALL(fmi2SetString, s->inner, &vr, (size_t)1, &none) == fmi2OK && s->probing == 1;
+    if (asked && (CALL(fmi2GetFMUstate, s->inner, &handed) != fmi2OK || s->probing != 1)) handed = NULL;
+    s->probing = 0;
+    if (!handed) return 0;
+    int gil = py.gil_ensure();
+    PyObject *calls = (PyObject *)handed;
+    if (py.tuple_size(calls) == 4) {
+        PyObject **into[4] = {&d->slave, &d->do_step, &d->log_queue, &d->bind};
+        for (int i = 0; i < 4; i++) {
+            *into[i] = py.tuple_get(calls, i);
+            py.incref(*into[i]);
+        }
+    }
+    py.err_clear();
+    py.decref(calls);
+    py.gil_release(gil);
+    return d->slave != NULL;
+}
+
+/* Drops the direct calls (before fmi2Reset makes a new model object, and at fmi2FreeInstance). */
+static void direct_release(Shim *s) {
+    Direct *d = &s->direct;
+    if (d->slave) {
+        int gil = py.gil_ensure();
+        for (size_t i = 0; i < d->n_blocks; i++)
+            if (d->blocks[i].fn) py.decref(d->blocks[i].fn);
+        py.decref(d->slave);
+        py.decref(d->do_step);
+        py.decref(d->log_queue);
+        py.decref(d->bind);
+        py.gil_release(gil);
+    }
+    for (size_t i = 0; i < d->n_blocks; i++) free(d->blocks[i].vr);
+    memset(d, 0, sizeof *d);
+}
+
+/* The layer's callable for a block of value references, made on its first use (GIL held);
+ * NULL: pythonfmu's path (the layer declined, or the table is full). */
+static PyObject *direct_block(Shim *s, char kind, int setting, const fmi2ValueReference vr[], size_t n) {
+    Direct *d = &s->direct;
+    for (size_t i = 0; i < d->n_blocks; i++) {
+        DirectBlock *b = &d->blocks[i];
+        if (b->n == n && b->kind == kind && b->setting == setting && memcmp(b->vr, vr, n * sizeof *vr) == 0)
+            return b->fn;
+    }
+    if (d->n_blocks == DIRECT_BLOCKS) return NULL;
+    fmi2ValueReference *copy = malloc(n * sizeof *vr);
+    PyObject *vrs = py.tuple_new((ptrdiff_t)n);
+    if (!copy || !vrs) {
+        free(copy);
+        if (vrs) py.decref(vrs);
+        py.err_clear();
+        return NULL;
+    }
+    memcpy(copy, vr, n * sizeof *vr);
+    for (size_t i = 0; i < n; i++) py.tuple_set(vrs, (ptrdiff_t)i, py.long_from((long)vr[i]));
+    PyObject *args[2] = {py.bool_from(setting), vrs};
+    PyObject *fn = py.vectorcall(d->bind, args, 2, NULL);
+    py.decref(args[0]);
+    py.decref(vrs);
+    py.err_clear();
+    if (fn == py.none) {
+        py.decref(fn);
+        fn = NULL;
+    }
+    d->blocks[d->n_blocks++] = (DirectBlock){kind, setting, n, copy, fn};
+    return fn;
+}
+
+/* A get or set of a stepping instance through the layer's callable for its block: 1 with the
+ * call's status in *out, or 0 if it must take pythonfmu's path. */
+static int direct_io(Shim *s, const char *call, char kind, int setting, const fmi2ValueReference vr[], size_t n,
+                     void *values, fmi2Status *out) {
+    if (s->state != ST_STEPPING || kind == 'S' || !direct_ready(s)) return 0;
+    int gil = py.gil_ensure();
+    PyObject *fn = direct_block(s, kind, setting, vr, n);
+    if (!fn) {
+        py.gil_release(gil);
+        return 0;
+    }
+    fmi2Status st = fmi2OK;
+    if (setting) {
+        /* the values as pythonfmu makes them: float, int, bool */
+        PyObject *vals = py.tuple_new((ptrdiff_t)n);
+        for (size_t i = 0; vals && i < n; i++) {
+            PyObject *x = kind == 'R'   ? py.float_from(((const fmi2Real *)values)[i])
+                          : kind == 'B' ? py.bool_from(((const fmi2Boolean *)values)[i])
+                                        : py.long_from(((const fmi2Integer *)values)[i]);
+            py.tuple_set(vals, (ptrdiff_t)i, x);
+        }
+        PyObject *res = vals ? py.vectorcall(fn, &vals, 1, NULL) : NULL;
+        if (vals) py.decref(vals);
+        if (!res) st = direct_raised(s, call);
+        else py.decref(res);
+    } else {
+        PyObject *res = py.vectorcall(fn, &s->direct.slave, 1, NULL);
+        if (!res) st = direct_raised(s, call);
+        else if (py.tuple_size(res) != (ptrdiff_t)n) {
+            py.err_clear();
+            st = fail(s, "%s: the FMU layer gave %zd values for %zu value references", call,
+                      py.tuple_size(res), n);
+        } else {
+            /* converted as get_real, get_integer and get_boolean do: float(v), int(v), bool(v) */
+            for (size_t i = 0; i < n && st == fmi2OK; i++) {
+                PyObject *x = py.tuple_get(res, (ptrdiff_t)i);
+                if (kind == 'R') {
+                    double v = py.float_as(x);
+                    if (v == -1.0 && py.err_occurred()) st = direct_raised(s, call);
+                    ((fmi2Real *)values)[i] = v;
+                } else if (kind == 'B') {
+                    int v = py.is_true(x);
+                    if (v < 0) st = direct_raised(s, call);
+                    ((fmi2Boolean *)values)[i] = v > 0;
+                } else {
+                    PyObject *as_int = py.number_long(x);
+                    long v = as_int ? py.long_as(as_int) : -1;
+                    if (as_int) py.decref(as_int);
+                    if (v == -1 && py.err_occurred()) st = direct_raised(s, call);
+                    ((fmi2Integer *)values)[i] = (fmi2Integer)v;
+                }
+            }
+        }
+        if (res) py.decref(res);
+    }
+    direct_drain(s);
+    py.gil_release(gil);
+    *out = leave(s, st);
+    return 1;
+}
+
+/* fmi2DoStep through the layer's do_step: 1 with the status in *out, 0 for pythonfmu's path. */
+static int direct_step(Shim *s, double t, double h, fmi2Status *out) {
+    if (!direct_ready(s)) return 0;
+    int gil = py.gil_ensure();
+    PyObject *args[2] = {py.float_from(t), py.float_from(h)};
+    PyObject *res = args[0] && args[1] ? py.vectorcall(s->direct.do_step, args, 2, NULL) : NULL;
+    for (int i = 0; i < 2; i++)
+        if (args[i]) py.decref(args[i]);
+    fmi2Status st;
+    if (!res) st = direct_raised(s, "fmi2DoStep");
+    else {
+        int ok = py.is_true(res);
+        py.decref(res);
+        st = ok > 0 ? fmi2OK : fmi2Discard; /* as pythonfmu: a step the layer refused is Discard */
+        py.err_clear();
+    }
+    direct_drain(s);
+    py.gil_release(gil);
+    *out = leave(s, st);
+    return 1;
+}
 
 /* pythonfmu 0.7 leaks 2.6-3.7 kB per fmi2Instantiate (its findClass re-executes the entry
  * module, inserts the resources folder into sys.path again and never releases the class
@@ -619,6 +909,7 @@ EXPORT void fmi2FreeInstance(fmi2Component c) {
             break;
         }
     pthread_mutex_unlock(&registry);
+    direct_release(s);
     Link *l = s->link;
     l->owner = NULL;
     if (s->inner_broken) {
@@ -686,6 +977,7 @@ static fmi2Status transition(fmi2Component c, const char *call, unsigned allowed
     fmi2Status st;
     Shim *s = enter(c, call, allowed, &st);
     if (!s) return st;
+    if (to == ST_INSTANTIATED) direct_release(s); /* fmi2Reset makes a new Python model object */
     st = leave(s, ((fmi2Status(*)(fmi2Component))fn)(s->inner));
     if (st <= fmi2Warning) {
         s->state = to;
@@ -760,6 +1052,7 @@ static int check_vrs(Shim *s, const char *call, char kind, int setting, const fm
         if (!s) return st; \
         if (!check_vrs(s, #name, kind, setting, vr, n, v)) return fmi2Error; \
         if (n == 0) return fmi2OK; \
+        if (direct_io(s, #name, kind, setting, vr, n, (void *)v, &st)) return st; \
         return leave(s, CALL(name, s->inner, vr, n, v)); \
     }
 GETSET(fmi2GetReal, fmi2Real, 'R', 0, GETTABLE)
@@ -784,8 +1077,9 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
     if (!isnan(s->next_time) && !(fabs(t - s->next_time) <= REL_TOL * fmax(fabs(s->next_time), layer.step)))
         return fail(s, "fmi2DoStep: current time %.17g s is not the end of the last step, %.17g s (%s)", t,
                     s->next_time, t < s->next_time ? "time goes backwards" : "a step was skipped");
-    st = leave(s, ((fmi2Status(*)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean))p_fmi2DoStep)(
-                      s->inner, t, h, noSetPrior));
+    if (!direct_step(s, t, h, &st))
+        st = leave(s, ((fmi2Status(*)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean))p_fmi2DoStep)(
+                          s->inner, t, h, noSetPrior));
     if (st <= fmi2Warning) s->next_time = t + h;
     return st;
 }

@@ -41,6 +41,10 @@ from .errors import ModelInputError
 ERROR_VR = 2147483647
 # A String the shim sets when it reuses a freed instance's pythonfmu half for a new instance.
 INSTANCE_NAME_VR = 2147483646
+# A String the shim sets to ask for the layer's direct calls: the next fmi2GetFMUstate then
+# returns them (_direct_calls) instead of a state, and the shim calls them while stepping
+# without pythonfmu's per-call marshalling (steepland/fmi/shim.c, "direct calls").
+DIRECT_VR = 2147483645
 # The layer's description of the FMU for the shim (written by the builder into resources/).
 LAYER_FILE = "steepland_layer.txt"
 
@@ -480,7 +484,43 @@ class Fmi2Slave:
         if len(vrs) == 1 and vrs[0] == INSTANCE_NAME_VR:
             self.instance_name = values[0]
             return
+        if len(vrs) == 1 and vrs[0] == DIRECT_VR:
+            self._hand_direct = True
+            return
         self.set_values(vrs, values)
+
+    # ---- the shim's direct calls --------------------------------------------
+    # pythonfmu's binary marshals every call anew (a Python int per value reference, the
+    # method looked up by name, the log queue's field names made as strings): about as much
+    # as the layer's own get or set. The shim takes these once per instance and calls them
+    # itself while the instance steps; every other call still goes through pythonfmu.
+
+    def _direct_calls(self) -> tuple:
+        """(this slave, its do_step, its log queue, the block binder), for the shim."""
+        return (self, self.do_step, self.log_queue, self._direct_block)
+
+    def _direct_block(self, setting: bool, vrs: tuple):
+        """What the shim calls for one block of value references while stepping. A get: a
+        callable taking this slave and returning the values as a tuple, in vrs' order (the
+        shim converts them as get_real, get_integer and get_boolean do: float, int, bool). A
+        set: a callable taking the values as a tuple, doing what set_values does for plain
+        inputs; None if a vr is not a plain input (the shim then takes pythonfmu's path, and
+        set_values its checked one). The shim has checked the vrs against the layer file."""
+        if setting:
+            names = self._plain_input_names(tuple(vrs))
+            if names is None:
+                return None
+            update = self.__dict__.update
+
+            def put(values):
+                update(zip(names, values))
+                self._stale = True
+            return put
+        names = [self._vars[vr].name for vr in vrs]
+        if len(names) == 1:  # attrgetter of one name returns the value, not a tuple
+            one = operator.attrgetter(names[0])
+            return lambda obj: (one(obj),)
+        return operator.attrgetter(*names)
 
     # ---- FMU state ----------------------------------------------------------
     # A state is (model identifier, GUID, attributes): the identity travels with it, so a
@@ -493,6 +533,8 @@ class Fmi2Slave:
         return self.model_identifier, guid
 
     def _get_fmu_state(self):
+        if self.__dict__.pop("_hand_direct", False):
+            return self._direct_calls()
         skip = self._LAYER_ATTRS | self.state_exclude
         try:
             attrs = {k: copy.deepcopy(v) for k, v in self.__dict__.items() if k not in skip}
