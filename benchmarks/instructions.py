@@ -18,7 +18,11 @@ initialization) differ a little in their counts, which the difference spreads ov
 steps: the "other FMI calls" row (0 if the setups cost the same) shows the size of that
 error, a few thousand instructions per step with the default 200 steps, ten times more
 with 40. Each valgrind run takes one to several minutes; the runs go in parallel. Instructions are not time (cache misses, branches), but
-the same work gives the same count. This is a measurement, not a test: nothing is asserted.
+the same work gives the same count. The split needs pythonfmu's fmi2 functions: a system
+whose shim calls the layer directly while stepping (docs/fmu-layer.md, "Direct calls while
+stepping") counts its steps' FMU calls in the last row but one, and only the whole step
+compares across the two; benchmarks/step_costs.py splits a step by time. This is a
+measurement, not a test: nothing is asserted.
 """
 
 from __future__ import annotations
