@@ -190,10 +190,10 @@ import steepland
 from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
-    "aircraft": "fc30628f0b8496f1bcdd497a0ce86f1dd456c0870e73ac11bdfa827ee62ddcf3",
-    "autopilot": "dc3636596ae2ee389aeaeabce36312407ec351471e45be5f17031924c8689abe",
-    "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
-    "wind": "769b736c37a8aa6f730e642a25ebb939d48cc0f2705195a611f1ccf3b5e468b1",
+    "aircraft": "0d60cdb7ed7d6bf91d20fa36663bbfbcade2ea48303e1e059806ffb5e417838c",
+    "autopilot": "8b6504c959f3c585d82557c46596a1c5873d56ae1687fb15e41880a2e4b7bb4c",
+    "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
+    "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
