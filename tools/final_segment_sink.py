@@ -1,7 +1,7 @@
 """The final segment's sink rate in Table 2's rows, by default those without turbulence (issue 11, items 2-3).
 
     python tools/final_segment_sink.py [--rows 1,4,7,10,13,16,19,20] [--seeds 5]
-                                       [--set flare_retard_rate_dps=0 ...] [--no-ground-effect]
+                                       [--set flare_retard_rate_dps=0 ...] [--no-ground-effect] [--by-row]
 
 Flies each row in process (steepland/cosim/closed_loop.py, the row's start and wind, every
 sensor error on, sensor seed 1000 + seed) with the gains file's [guidance] constants changed by
@@ -10,6 +10,11 @@ hand-over from the flare path to the final constant-sink segment: the true sink 
 height, the segment's length, the airspeed's fall through it, the filter's sink-rate error and
 the pitch rate at the last sample before touchdown (docs/autopilot.md sec. 8.11).
 `--no-ground-effect` flies the aircraft without ground effect and the filter without its model.
+`--by-row` adds a line per row: the touchdown sink rate's mean, sd and share of the sum of
+squares about the mean of all landings (which rows carry the mean and the sd), the touchdown
+point, the estimated height above the flare path over its last 2 s, the integral's command
+shift at the hand-over, the true sink rate 1 s before touchdown, and how many landings the
+long-landing protection latched in (docs/autopilot.md sec. 8.11).
 """
 
 from __future__ import annotations
@@ -42,10 +47,18 @@ def landing(row: int, seed: int, gains: dict, ground_effect: float) -> dict:
     r = fly(scn, gains=gains)
     t, a, tr, td = r.t, r.ap, r.truth, r.touchdown
     i = np.flatnonzero(a["vertical_mode"] >= VERT_FINAL)
-    if not td["happened"] or not i.size:
-        raise RuntimeError(f"row {row} seed {seed}: no touchdown after a final segment")
-    k, j = int(i[0]), len(t) - 1
-    return {"x": td["x"], "sink": td["sink_rate"], "sink_handover": float(tr["vz_rwy"][k]),
+    if not td["happened"]:
+        raise RuntimeError(f"row {row} seed {seed}: no touchdown")
+    j = len(t) - 1
+    k = int(i[0]) if i.size else j - 1   # touched down on the flare path: its last sample as the hand-over
+    ap = r.autopilot
+    last = np.flatnonzero((t >= t[k] - 2.0) & (np.arange(len(t)) < k))   # the flare path's last 2 s
+    path = np.array([ap.flare.height(v - ap.flare_shift) for v in a["x_est"][last]])
+    return {"row": row, "above_path": float(np.mean(a["height_est"][last] - path)),
+            "shift": float(a["height_cmd"][last[-1]] - path[-1]),
+            "sink_1s": float(np.interp(td["time"] - 1.0, t, tr["vz_rwy"])),
+            "protect": float(ap.flare_ctl.long_protect),
+            "x": td["x"], "sink": td["sink_rate"], "sink_handover": float(tr["vz_rwy"][k]),
             "gear_handover": float(tr["height_main_gear"][k]), "final_s": td["time"] - float(t[k]),
             "decel": float(tr["airspeed_true"][k] - tr["airspeed_true"][j]) / float(t[j] - t[k]),
             "sink_error": float(a["vz_est"][j] - tr["vz_rwy"][j]), "q_deg_s": math.degrees(tr["q_body"][j])}
@@ -57,6 +70,7 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--set", action="append", default=[], type=_value, metavar="KEY=VALUE")
     ap.add_argument("--no-ground-effect", action="store_true")
+    ap.add_argument("--by-row", action="store_true")
     args = ap.parse_args(argv)
     gains = copy.deepcopy(load_gains())
     for key, value in args.set:
@@ -82,7 +96,23 @@ def main(argv=None) -> int:
     if len(runs) > 2:
         r = np.corrcoef(col["sink_handover"], col["sink"])[0, 1]
         print(f"  correlation of the hand-over and touchdown sink rates {r:.2f}")
+    if args.by_row:
+        _by_row(runs)
     return 0
+
+
+def _by_row(runs: list[dict]) -> None:
+    mean = statistics.mean(r["sink"] for r in runs)
+    total = sum((r["sink"] - mean) ** 2 for r in runs)
+    sd = (lambda v: statistics.stdev(v) if len(v) > 1 else 0.0)
+    print("row  sink mean  sd     share | touchdown mean  sd | above path  shift  sink 1 s before  protected")
+    for row in sorted({r["row"] for r in runs}):
+        g = [r for r in runs if r["row"] == row]
+        s, x = [r["sink"] for r in g], [r["x"] for r in g]
+        m = {k: statistics.mean(r[k] for r in g) for k in ("above_path", "shift", "sink_1s")}
+        share = sum((v - mean) ** 2 for v in s) / total if total > 0.0 else 0.0
+        print(f"{row:3d}  {statistics.mean(s):.3f}  {sd(s):.3f}  {share:5.2f} | {statistics.mean(x):6.1f}  {sd(x):5.1f} | "
+              f"{m['above_path']:+.2f}  {m['shift']:+.2f}  {m['sink_1s']:.2f}  {sum(r['protect'] for r in g):.0f}/{len(g)}")
 
 
 if __name__ == "__main__":
