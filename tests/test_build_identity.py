@@ -191,7 +191,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fc30628f0b8496f1bcdd497a0ce86f1dd456c0870e73ac11bdfa827ee62ddcf3",
-    "autopilot": "2411bb509106e40bc15f892f93000ca4d3bcfaf0a1f1f263199f2175437319b7",
+    "autopilot": "83fc3057e6b470e47219fa95b0537b29a23fc28dfa049f7914154d2704f60207",
     "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
     "wind": "769b736c37a8aa6f730e642a25ebb939d48cc0f2705195a611f1ccf3b5e468b1",
 }

@@ -59,7 +59,9 @@ _READ_PLAN = tuple((n, _FLAG_OF.get(n), *MEAS_LIMITS[n]) for n in MEAS_NAMES)
 #: each, and the limits in MEAS_NAMES order
 _MEAS_VALUES = operator.itemgetter(*MEAS_NAMES)
 _FLAG_VALUES = operator.itemgetter(*_FLAG_OF.values())
-_READ_LIMITS = tuple(MEAS_LIMITS[n] for n in MEAS_NAMES)
+_READ_LOWS = tuple(MEAS_LIMITS[n][0] for n in MEAS_NAMES)
+_READ_HIGHS = tuple(MEAS_LIMITS[n][1] for n in MEAS_NAMES)
+_JUST_FLOAT = {float}
 #: the filters' channels in the order of their measurement vectors (Autopilot._measurements)
 _LAT_MEAS = ("phi", "psi", "p_b", "r_b", "y", "fy")
 _LON_MEAS = ("theta", "q", "x", "z", "fx", "fz", "airspeed", "baro_h", "baro_sink", "radar")
@@ -170,12 +172,12 @@ class _StateMemo:
     (_eta) with the steady-wind xi it was computed with, and the throttle lever
     (_throttle_lever)."""
 
-    __slots__ = ("Xl", "Xo", "xl", "xo", "vel", "est", "wind_u", "ge", "ge_xi", "lever")
+    __slots__ = ("Xl", "Xo", "xl", "xo", "vel", "est", "wind_u", "wo", "ge", "ge_xi", "lever")
 
     def __init__(self, Xl, Xo):
         self.Xl, self.Xo = Xl, Xo
         self.xl, self.xo = Xl.tolist(), Xo.tolist()
-        self.vel = self.est = self.wind_u = self.ge = self.ge_xi = self.lever = None
+        self.vel = self.est = self.wind_u = self.wo = self.ge = self.ge_xi = self.lever = None
 
 
 class Autopilot:
@@ -265,6 +267,9 @@ class Autopilot:
         self.eq_M_inv, self.eq_S = _a(gu["eq_M_inv"]), _a(gu["eq_S"])
         self.eq_a_u, self.eq_DCw = _a(gu["eq_a_u"]), _a(gu["eq_DCw"])
         self.eq_rows = list(gu["eq_rows"])
+        # eta3's rows as one list slice when they are consecutive (the design's 1-4), else None
+        r = self.eq_rows
+        self._eq_span = (r[0], r[-1] + 1) if r == list(range(r[0], r[-1] + 1)) else None
         self._eq_S62 = float(self.eq_S[6, 2])     # (_vertical_path: a float, numpy's bits)
         # _equilibrium as one product: M_inv ([0, 0, 0, hdot6] - a_u u_d - DCw W - eta3[rows])
         # = [M_inv e4 | -M_inv a_u | -M_inv DCw | -M_inv] [hdot6; u_d; W; eta3[rows]]
@@ -382,7 +387,8 @@ class Autopilot:
         return self._g.value
 
     def _winds(self, Xl, Xo) -> tuple[float, float]:
-        return float(Xo[self._i_wx]), float(Xl[self._i_wy])
+        entry = self._state_memo(Xl, Xo)            # (its lists: float(X[i]), cheaper)
+        return entry.xo[self._i_wx], entry.xl[self._i_wy]
 
     def _state_memo(self, Xl, Xo) -> "_StateMemo":
         """What the step running has worked out of the state (Xl, Xo), made on first sight (a
@@ -405,7 +411,8 @@ class Autopilot:
         """Cw9[0] W: what the longitudinal wind states add to u' (numpy's product), once per
         state a step (_vertical_path's eq 115 and outputs' airspeed read it)."""
         if entry.wind_u is None:
-            entry.wind_u = float(self._cw9_u.dot(entry.Xo[9:15]))
+            entry.wo = entry.Xo[9:15]           # (the longitudinal wind states: its callers use them too)
+            entry.wind_u = float(self._cw9_u.dot(entry.wo))
         return entry.wind_u
 
     def _ground_effect(self, xl: list, xo: list, xi_o) -> tuple | None:
@@ -444,10 +451,10 @@ class Autopilot:
             values, flags = _MEAS_VALUES(m), _FLAG_VALUES(m)
         except KeyError:
             return self._read_each(m)
-        for v, (lo, hi) in zip(values, _READ_LIMITS):
-            if type(v) is not float or not lo <= v <= hi:
-                return self._read_each(m)
-        if not all(flags):
+        # `type(v) is float and lo <= v <= hi` for every input (false for NaN), the types first,
+        # as three C loops (map) instead of 16 turns of a Python one
+        if {*map(type, values)} != _JUST_FLOAT or not all(map(operator.le, _READ_LOWS, values)) or \
+                not all(map(operator.le, values, _READ_HIGHS)) or not all(flags):
             return self._read_each(m)
         vals = dict(zip(MEAS_NAMES, values))
         self.last_valid.update(vals)
@@ -521,8 +528,11 @@ class Autopilot:
     def _equilibrium(self, u_d: float, hdot6: float, W, eta3) -> np.ndarray:
         """(theta_p, alpha, delta_T, delta_s) of the steady flight with u' = u_d and the
         glideslope-error rate hdot6 (guidance.longitudinal_equilibrium)."""
-        # one array from one list of floats (np.concatenate converts each part: slower)
-        return self._eq_fused.dot(_floats([hdot6, u_d, *W.tolist(), *[eta3[i] for i in self.eq_rows]]))
+        # one array from one list of floats (np.concatenate converts each part: slower); W a list
+        # of floats or an array, eta3's rows a slice if they are consecutive (a comprehension is a call)
+        span = self._eq_span
+        rows = eta3[span[0]:span[1]] if span is not None else [eta3[i] for i in self.eq_rows]
+        return self._eq_fused.dot(_floats([hdot6, u_d, *W, *rows]))
 
     # ---- preprocessing ------------------------------------------------------------------
 
@@ -541,11 +551,10 @@ class Autopilot:
             x0 = geo.dme_x + math.sqrt(max(R * R - dy * dy - dz * dz, 0.0))
         return geo.x_az - x0, y0, -z0 - geo.h_az
 
-    def _measurements(self, v: dict, ok: dict, h_est: float):
+    def _measurements(self, v: dict, ok: dict, h_est: float, xo: list):
         """Measurement vectors (arrays) and validity masks (lists of bools) of both filters
-        (eqs 80-86)."""
+        (eqs 80-86); xo: the longitudinal prediction X^_k as Python floats (lon.X.tolist())."""
         U0 = self.U0
-        xo = self.lon.X.tolist()                    # Python floats: float(X[i]), cheaper
         _, eta_lon, xi_lat, xi_lon = self.eta_pred
         use_el = not self.radar_mode
         if ok is _ALL_GOOD:
@@ -666,16 +675,19 @@ class Autopilot:
                 return self.outputs()
             self.bad.pop("_init", None)
         U0, T = self.U0, self.T
-        h_est = -float(self.lon.X[5]) * U0
+        xo_pred = self.lon.X.tolist()          # X^_k's as Python floats (float(X[i]), cheaper)
+        h_est = -xo_pred[5] * U0
         # gain set of the longitudinal filter (radar blend / switch)
         radar_ok = ok["radar_altitude"]
         el_ok = ok["mls_elevation"] and ok["mls_range"] and ok["mls_azimuth"]
         self.gain_set = self._select_gain_set(h_est, radar_ok, el_ok)
-        yl, ml, yo, mo = self._measurements(v, ok, h_est)
+        yl, ml, yo, mo = self._measurements(v, ok, h_est, xo_pred)
         self._warn_inputs(ok, self.lat.used["approach"], self.lon.used[self.gain_set])
         Xl = self.lat.update(yl, ml, self.u_lat_prev, "approach")
         Xo = self.lon.update(yo, mo, self.u_lon_prev, self.gain_set)
-        self.warnings += self.lat.gate.report(self.t, v) + self.lon.gate.report(self.t, v)
+        lat_gate, lon_gate = self.lat.gate, self.lon.gate
+        if lat_gate.events or lon_gate.events:      # (else neither has anything to report)
+            self.warnings += lat_gate.report(self.t, v) + lon_gate.report(self.t, v)
         eta_lat, eta_lon, _, _ = self._eta(Xl, Xo)
         # guidance on the filtered estimates of this sample
         self._modes(Xl, Xo)
@@ -987,10 +999,12 @@ class Autopilot:
         differently from numpy's fused multiply-add by an ulp (tests/test_filter_fusion.py
         bounds what that moves over a landing)."""
         T = self.T
-        zdot = [(b - a) / T for a, b in zip(z, z1)]
+        # (the quotient element by element, written out: a comprehension is a call; the p and r
+        # rows' rates are 0)
+        zdot = [(z1[0] - z[0]) / T, (z1[1] - z[1]) / T, (z1[2] - z[2]) / T, 0.0, 0.0,
+                (z1[5] - z[5]) / T, (z1[6] - z[6]) / T]
         (k_pf, k_pp), (k_rf, k_rp) = self._k_rates
         p, r = k_pf * zdot[0] + k_pp * zdot[1], k_rf * zdot[0] + k_rp * zdot[1]
-        zdot[3] = zdot[4] = 0.0
         return [z[0], z[1], z[2], p, r, z[5], z[6]], zdot
 
     def _decrab_z(self, s: float, e: dict, wx: float, wy: float) -> list:
@@ -1082,14 +1096,15 @@ class Autopilot:
         self.h_cmd = h_d
         z5 = (-h_d + self.tan_g0 * x) / U0
         z5dot = (-hdot_d + self.tan_g0 * xdot) / U0                         # eq 121
-        Wo = Xo[9:15]
         _, _, _, xi_lon = self.eta_pred
-        z2 = self.du_app - (self._wind_u(self._state_memo(Xl, Xo)) + xi_lon[0])   # eq 115 at V_app
+        entry = self._state_memo(Xl, Xo)
+        z2 = self.du_app - (self._wind_u(entry) + xi_lon[0])   # eq 115 at V_app
+        Wo = entry.wo                                           # (Xo[9:15], by _wind_u)
         if retard:
             z2 = self.flare_ctl.speed_reference(z2, e["u"], U0)
         z2dot = -float(self._cw9_u.dot(self.Aw_lon.dot(Wo)))                    # eq 116
         e3 = self.kin.eta3d(self.eta_pred[1])
-        th_d, _, d_T, d_s = self._equilibrium(z2, z5dot, Wo, e3).tolist()
+        th_d, _, d_T, d_s = self._equilibrium(z2, z5dot, entry.xo[9:15], e3).tolist()
         a_d = self.kin.alpha_for_path(e["phi"], self.theta0 + th_d, e["psi"], z2, e["beta"], gam)  # eq 117
         z = [th_d, z2, a_d, q_d, z5, d_T, d_T * self._eq_S62, d_s]
         zdot = [q_d, z2dot, 0.0, 0.0, z5dot, 0.0, 0.0, 0.0]
@@ -1188,10 +1203,11 @@ class Autopilot:
         ail, rud = ul.tolist() if type(ul) is np.ndarray else ul      # (Python floats; the inputs untouched)
         ele, stab, thr = uo.tolist() if type(uo) is np.ndarray else uo
         ail = min(max(ail, -ail_max), ail_max)
-        dR = Xl[6].item()
+        entry = self._state_memo(Xl, Xo)        # (its lists: X[i].item(), cheaper)
+        dR = entry.xl[6]
         rud = _rate_within(rud, rud_rate, -rud_max - dR, rud_max - dR, T)
         ele = min(max(ele, ele_min), ele_max)
-        ds = stab_0 + Xo[8].item()                       # (the stabilizer state)
+        ds = stab_0 + entry.xo[8]                       # (the stabilizer state)
         stab = _rate_within(stab, stab_rate, stab_min - ds, stab_max - ds, T)
         th = self._throttle_lever(Xl, Xo)
         thr = _rate_within(thr, thr_rate, thr_min - th, thr_max - th, T)
@@ -1237,32 +1253,54 @@ class Autopilot:
         U0 = self.U0
         wx, wy = xo[self._i_wx], xl[self._i_wy]     # (_winds)
         ca, sa = c.ca, c.sa
-        Wo = Xo[9:15]
         beta_a = c.beta_aero(xl, xi_l[0])
         u_a = e["u"] + self._wind_u(entry) + xi_o[0]
-        a_a = e["alpha"] + float(self._cw9_a.dot(Wo)) + xi_o[1]
+        a_a = e["alpha"] + float(self._cw9_a.dot(entry.wo)) + xi_o[1]      # (entry.wo: Xo[9:15])
         # products, not ** 2: a diverged filter's estimate must overflow to inf (published as 0)
         # rather than raise OverflowError from the float power
         u1 = 1.0 + u_a
         p_s, r_s = xl[3], xl[4]
         b_phi, b_theta, b_fx, b_fy, b_fz, b_baro, b_radar = c.biases(xl, xo)
         z_lat = self.z_lat
-        o.update(
-            x_est=e["x"], y_est=e["y"], height_est=e["h"],
-            height_main_gear_est=self._gear_height(e),
-            vx_est=e["vx"], vy_est=e["vy"], vz_est=e["vz"], phi_est=e["phi"], theta_est=e["theta"],
-            psi_est=e["psi"], p_est=ca * p_s - sa * r_s, q_est=xo[3], r_est=sa * p_s + ca * r_s,
-            beta_est=e["beta"], alpha_est=self.alpha0 + e["alpha"],
-            airspeed_est=U0 * math.sqrt(u1 * u1 + beta_a * beta_a + a_a * a_a),
-            sideslip_aero_est=beta_a, wind_x_est=wx, wind_y_est=wy,
-            u_gust_est=xo[c.i_u_g], v_gust_est=xl[c.i_v1], w_gust_est=xo[c.i_w1],
-            thrust_delta_est=xo[6] * self.thrust_unit,
-            stabilizer_est=self.ac["stabilizer_design"] + xo[8], rudder_est=xl[6],
-            phi_bias_est=b_phi, theta_bias_est=b_theta, fx_bias_est=b_fx, fy_bias_est=b_fy,
-            fz_bias_est=b_fz, baro_bias_est=b_baro, radar_bias_est=b_radar,
-            elevation_bias_est=self.el_bias.e,
-            glideslope_error_est=e["h"] + e["x"] * self.tan_gs,
-            height_cmd=float(self.h_cmd) if math.isfinite(self.h_cmd) else e["h"],
-            psi_cmd=z_lat[1], phi_cmd=z_lat[0], beta_cmd=z_lat[2])
+        # one store per output (a kwargs call builds a dict and merges it: about half as many
+        # instructions again)
+        o["x_est"] = e["x"]
+        o["y_est"] = e["y"]
+        o["height_est"] = e["h"]
+        o["height_main_gear_est"] = self._gear_height(e)
+        o["vx_est"] = e["vx"]
+        o["vy_est"] = e["vy"]
+        o["vz_est"] = e["vz"]
+        o["phi_est"] = e["phi"]
+        o["theta_est"] = e["theta"]
+        o["psi_est"] = e["psi"]
+        o["p_est"] = ca * p_s - sa * r_s
+        o["q_est"] = xo[3]
+        o["r_est"] = sa * p_s + ca * r_s
+        o["beta_est"] = e["beta"]
+        o["alpha_est"] = self.alpha0 + e["alpha"]
+        o["airspeed_est"] = U0 * math.sqrt(u1 * u1 + beta_a * beta_a + a_a * a_a)
+        o["sideslip_aero_est"] = beta_a
+        o["wind_x_est"] = wx
+        o["wind_y_est"] = wy
+        o["u_gust_est"] = xo[c.i_u_g]
+        o["v_gust_est"] = xl[c.i_v1]
+        o["w_gust_est"] = xo[c.i_w1]
+        o["thrust_delta_est"] = xo[6] * self.thrust_unit
+        o["stabilizer_est"] = self.ac["stabilizer_design"] + xo[8]
+        o["rudder_est"] = xl[6]
+        o["phi_bias_est"] = b_phi
+        o["theta_bias_est"] = b_theta
+        o["fx_bias_est"] = b_fx
+        o["fy_bias_est"] = b_fy
+        o["fz_bias_est"] = b_fz
+        o["baro_bias_est"] = b_baro
+        o["radar_bias_est"] = b_radar
+        o["elevation_bias_est"] = self.el_bias.e
+        o["glideslope_error_est"] = e["h"] + e["x"] * self.tan_gs
+        o["height_cmd"] = float(self.h_cmd) if math.isfinite(self.h_cmd) else e["h"]
+        o["psi_cmd"] = z_lat[1]
+        o["phi_cmd"] = z_lat[0]
+        o["beta_cmd"] = z_lat[2]
         self.out = o
         return o

@@ -129,7 +129,9 @@ class InnovationGate:
         self._tested = [0] * n
         self._z_max = [0.0] * n
         self._z_scaled_max = [0.0] * n
-        self._events: list[tuple[str, int, float]] = []
+        #: the last screen's (kind, channel, z) of each rejection and re-acceptance, which
+        #: `report` turns into warnings (and empties)
+        self.events: list[tuple[str, int, float]] = []
         self._logged: set[int] = set()
 
     # the statistics as numpy arrays, for tools and tests (copies: the gate's own are lists)
@@ -188,12 +190,12 @@ class InnovationGate:
             elif streak[i] >= max_rejections:
                 streak[i] = 0
                 reopened[i] = True
-                self._events.append(("reaccepted", i, zi))
+                self.events.append(("reaccepted", i, zi))
             else:
                 streak[i] += 1
                 self._rejected[i] += 1
                 keep[i] = False
-                self._events.append(("rejected", i, zi))
+                self.events.append(("rejected", i, zi))
                 continue
             mean_z[i] = mz + weight * ((zi if zi < clip else clip) - mz)
         self._z = z_all
@@ -204,7 +206,7 @@ class InnovationGate:
         """Warnings for the events of the last `screen`: the first rejection of each
         channel (later ones are only counted, in `rejected`) and each re-acceptance."""
         out = []
-        for kind, i, z in self._events:
+        for kind, i, z in self.events:
             ins = ", ".join(f"{n} = {values[n]!r}" for n in self.inputs[i])
             ch = f"{self.axis} filter channel {self.meas[i]}"
             if kind == "rejected" and i not in self._logged:
@@ -217,5 +219,5 @@ class InnovationGate:
                 out.append(f"t = {t:.2f} s: measurement {ins} re-accepted after {self.max_rejections} "
                            f"rejections in a row ({ch} innovation {z:.3g} sigma): taken as a real "
                            f"change, used until its innovation is back inside the gate")
-        self._events = []
+        self.events = []
         return out
