@@ -108,7 +108,7 @@ def test_the_md11_autopilot_is_designed_by_the_pipeline_and_stable():
     assert g["guidance"]["flare_aim_x"] == default_aim
     over = tomllib.loads(aircraft_data.resolve("md11").with_name("md11_design.toml").read_text())
     assert over == {"guidance": {"flare_touchdown_pitch_rise": 0.109,
-                                 "flare_ground_effect_feedforward": 1.75,
+                                 "flare_ground_effect_feedforward": 2.0,
                                  "flare_gust_turbulence_factor": 0.5,
                                  "flare_final_steer": 0.0, "flare_final_follow_down": 0.0},
                     "longitudinal": {"filter": {"ground_effect_scale": 1.0}}}
