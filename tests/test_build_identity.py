@@ -175,6 +175,9 @@ with the commands above and say why in the commit.
 The autopilot's and the landing re-recorded for issue 11's decrab law (branch `s22-lateral`,
 docs/autopilot.md 7.10: the gains file's lateral.law_decrab flown from the decrab on): seed 1
 lands 397.6 m past the GPIP instead of 397.2 m, 0.668 instead of 0.670 m/s.
+The autopilot's for issue 11 items 3-4 (session 23, branch `s23-long`, docs/autopilot.md 8.10):
+the air-path pitch rate's wind signal (steady part, low-pass) and the speed floor's
+persistence, three constants in the gains, all off: the touchdown unchanged.
 """
 
 from __future__ import annotations
@@ -191,7 +194,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fc30628f0b8496f1bcdd497a0ce86f1dd456c0870e73ac11bdfa827ee62ddcf3",
-    "autopilot": "2411bb509106e40bc15f892f93000ca4d3bcfaf0a1f1f263199f2175437319b7",
+    "autopilot": "d72bf8f1a55b46cfec202db715e06bf8bd89f1bec9e4c1c1004f9c9e17ed28da",
     "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
     "wind": "769b736c37a8aa6f730e642a25ebb939d48cc0f2705195a611f1ccf3b5e468b1",
 }

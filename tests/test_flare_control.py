@@ -277,3 +277,38 @@ def test_the_pitch_rate_factor_is_the_air_relative_path_s_and_one_when_off():
     assert on.pitch_rate_factor(50.0, 10.0) == pytest.approx(50.0 / 60.0)   # head wind: slower
     assert on.pitch_rate_factor(60.0, -5.0) == pytest.approx(60.0 / 55.0)   # tail wind: faster
     assert on.pitch_rate_factor(60.0, 0.0) == 1.0
+
+
+def test_the_pitch_rate_head_wind_is_the_steady_part_or_all_low_passed_as_asked():
+    """docs/autopilot.md sec. 8.10: rate_head_wind gives the steady-wind estimate alone or with
+    the gust states' part, through a first-order low-pass that starts at its first value."""
+    g = load_gains()["guidance"]
+    raw = FlareControl({**g, "flare_pitch_rate_steady_wind": 0.0, "flare_pitch_rate_wind_time_constant_s": 0.0}, 0.1)
+    assert raw.rate_head_wind(0.08, 0.03) == pytest.approx(0.11)
+    steady = FlareControl({**g, "flare_pitch_rate_steady_wind": 1.0, "flare_pitch_rate_wind_time_constant_s": 0.0}, 0.1)
+    assert steady.rate_head_wind(0.08, 0.03) == 0.08
+    lp = FlareControl({**g, "flare_pitch_rate_steady_wind": 0.0, "flare_pitch_rate_wind_time_constant_s": 2.0}, 0.1)
+    assert lp.rate_head_wind(0.1, 0.0) == pytest.approx(0.1)            # starts at its first value
+    for _ in range(20):                                                 # 2 s of a step to 0: e^-1 left
+        w = lp.rate_head_wind(0.0, 0.0)
+    assert w == pytest.approx(0.1 * (1.0 - 0.05) ** 20)
+    lp.reset()
+    assert lp.rate_head_wind(-0.05, 0.0) == pytest.approx(-0.05)        # a new flare starts afresh
+
+
+def test_the_speed_floor_latches_after_its_persistence_and_at_once_without():
+    """docs/autopilot.md sec. 8.10: with flare_speed_floor_persistence_s the floor latches only
+    once the airspeed has stayed at or below it that long; one sample under it does not."""
+    g = load_gains()["guidance"]
+    once = FlareControl({**g, "flare_speed_floor_persistence_s": 0.0}, 0.1)
+    assert once.at_floor(True)
+    fc = FlareControl({**g, "flare_speed_floor_persistence_s": 0.3}, 0.1)
+    assert not fc.at_floor(True) and not fc.at_floor(False)            # one sample, then above
+    assert [fc.at_floor(True) for _ in range(3)] == [False, False, True]
+    floor = 1.0 - 3.0 / 61.73                                            # u' of the floor at u_ref 1
+    fc.reset()
+    fc.speed_reference(1.0, floor - 1e-4, 61.73)
+    assert not fc.speed_floor                                            # a sample under: not latched
+    for _ in range(3):
+        fc.speed_reference(1.0, floor - 1e-4, 61.73)
+    assert fc.speed_floor

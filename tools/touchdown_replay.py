@@ -45,14 +45,16 @@ COLUMNS = ("run", "level", "x", "sink", "pitch_deg", "mass", "cg_mac", "ground_e
            "handover_x", "handover_gear")
 
 
-def replay_set(report: str | Path, levels: set[int], n: int, seed: int) -> list[int]:
-    """The n longest landed runs of the report in these levels plus n others at random."""
+def replay_set(report: str | Path, levels: set[int], n: int, seed: int, longest: int | None = None) -> list[int]:
+    """The `longest` (default n) longest landed runs of the report in these levels plus n
+    others at random."""
     with open(report, newline="") as f:
         rows = [r for r in csv.DictReader(f) if r["landed"] == "true"
                 and int(float(r["p.wind.turbulence_level"])) in levels]
     rows.sort(key=lambda r: -float(r["td_x_rwy"]))
-    longest = [int(r["run"]) for r in rows[:n]]
-    rest = [int(r["run"]) for r in rows[n:]]
+    k = n if longest is None else longest
+    longest = [int(r["run"]) for r in rows[:k]]
+    rest = [int(r["run"]) for r in rows[k:]]
     return sorted(longest + random.Random(seed).sample(rest, min(n, len(rest))))
 
 
@@ -124,6 +126,7 @@ def main(argv=None) -> int:
     ap.add_argument("--levels", type=int, nargs="*", default=[1, 2, 3])
     ap.add_argument("-n", type=int, default=100, help="longest runs, and as many drawn at random")
     ap.add_argument("--seed", type=int, default=11, help="seed of the random draw of the others")
+    ap.add_argument("--longest", type=int, help="longest runs (default n; 0: a random set of n only)")
     ap.add_argument("--guidance", action="append", default=[], metavar="NAME=VALUE",
                     help="a [guidance] constant of the gains for every replay (repeatable)")
     ap.add_argument("--csv", help="write one row per run here")
@@ -146,7 +149,7 @@ def main(argv=None) -> int:
         gains["guidance"][name] = value
     rc = ResolvedCampaign(load(Path(args.campaign)), Path(args.ssp))
     rows = []
-    for run in replay_set(args.report, set(args.levels), args.n, args.seed):
+    for run in replay_set(args.report, set(args.levels), args.n, args.seed, args.longest):
         rows.append(fly_run(rc, run, gains))
         print(" ".join(f"{rows[-1][c]:.3f}" if isinstance(rows[-1][c], float) else str(rows[-1][c])
                        for c in COLUMNS), flush=True)

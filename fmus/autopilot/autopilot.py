@@ -408,6 +408,14 @@ class Autopilot:
             entry.wind_u = float(self._cw9_u.dot(entry.Xo[9:15]))
         return entry.wind_u
 
+    def _rate_head_wind(self, Xl, Xo) -> float:
+        """The head wind along u (/U0) the flare's air-path pitch rate reads: eq 115's wind
+        estimate split into its steady part (the w_x state's share of Cw9[0] W, and xi) and the
+        gust states' rest, for FlareControl.rate_head_wind to choose and low-pass."""
+        xi_u = self.eta_pred[3][0]
+        steady = xi_u + float(self._cw9_u[self._i_wx - 9]) * float(Xo[self._i_wx])
+        return self.flare_ctl.rate_head_wind(steady, self._wind_u(self._state_memo(Xl, Xo)) + xi_u - steady)
+
     def _ground_effect(self, xl: list, xo: list, xi_o) -> tuple | None:
         """GroundEffectModel.forcing at the state (xl, xo) (Python floats) with the steady
         wind's xi_o; None off or above the tables' end. (The hot call sites test
@@ -1064,8 +1072,7 @@ class Autopilot:
             h_d, hdot_d, gam = self.flare.height(xs), sl * xdot, math.atan(sl)
             q_d = self.flare.curvature(xs) * xdot / (1.0 + sl * sl)
             if self.flare_ctl.air_path_rate:   # the wind estimate along u (eq 115's), as head wind
-                w_u = self._wind_u(self._state_memo(Xl, Xo)) + self.eta_pred[3][0]
-                q_d *= self.flare_ctl.pitch_rate_factor(xdot, w_u * U0)
+                q_d *= self.flare_ctl.pitch_rate_factor(xdot, self._rate_head_wind(Xl, Xo) * U0)
         else:  # final segment and after the (estimated) touchdown: constant sink rate
             if vm == gd.VERT_FINAL:
                 self._steer_final(t, e, gear)

@@ -45,7 +45,10 @@ steepland/data/autopilot_design.toml [guidance]:
   up into the ground cushion, where it floated (docs/autopilot.md sec. 8.10);
 * the flare path's pitch-rate feed-forward taken as the rotation of the air-relative path
   (`flare_pitch_rate_air_path`, pitch_rate_factor): in a head wind the inertial path's rate
-  pitched the aircraft up ahead of the path, which then handed over high (sec. 8.10);
+  pitched the aircraft up ahead of the path, which then handed over high (sec. 8.10); the
+  head wind it reads is eq 115's estimate or its steady part, optionally low-passed
+  (rate_head_wind), and the retard's speed floor may be asked to hold for a time before it
+  latches (`flare_speed_floor_persistence_s`, at_floor);
 * a long-landing protection: below `flare_long_protect_gear_height` the touchdown point
   is predicted from the estimated gear height, sink rate and ground speed; once it passes
   `flare_long_protect_x` the lever runs to idle past the speed hold, the final segment may
@@ -90,11 +93,19 @@ class FlareControl:
         # rad of lever above idle the hold may add: the B-737's engines sit below the CG, and
         # an unbounded hold (85 kN) pitched the aircraft up against the elevator's stop
         self.hold_max = math.radians(float(guidance.get("flare_speed_hold_max_deg", 1.0e3)))
+        # s the estimated airspeed must stay at or below the floor before the floor latches
+        # (at_floor; 0: one sample): the floor moves with the filter's wind estimate, +-0.2 m/s
+        # from step to step in a shear, and one sample under it kept the thrust to touchdown
+        self.floor_persist = float(guidance.get("flare_speed_floor_persistence_s", 0.0))
         self.final_sink_max = float(guidance.get("flare_final_sink_rate_max", 0.0))
         self.final_restart = bool(guidance.get("flare_final_integral_restart", 0.0))
         # the flare path's pitch-rate feed-forward as the rotation of the air-relative path
         # (pitch_rate_factor): 1 on, 0 the inertial path's (the paper's eq 117 kinematics)
         self.air_path_rate = bool(guidance.get("flare_pitch_rate_air_path", 0.0))
+        # the head wind that factor reads (rate_head_wind): the steady-wind estimate alone (1)
+        # or with the gust states' part (0), low-passed with this time constant (s; 0: none)
+        self.air_path_steady = bool(guidance.get("flare_pitch_rate_steady_wind", 0.0))
+        self.air_path_tau = float(guidance.get("flare_pitch_rate_wind_time_constant_s", 0.0))
         self.final_target_x = float(guidance.get("flare_final_target_x", guidance.get("flare_aim_x", 0.0)))
         # the final segment's touchdown-point loop (steer_final): the sink rate re-aimed at
         # every step (1) or only at the hand-over (0), and the ramp slid down to an aircraft
@@ -128,11 +139,13 @@ class FlareControl:
         self.speed_floor = False   # retarded down to the lowest airspeed allowed (latched)
         self.speed_error = 0.0     # m/s: the floor's airspeed minus the estimated airspeed
         self.speed_error_prev = math.nan
+        self.floor_time = 0.0      # s the airspeed has been at or below the floor, unbroken
         self.hold_top = math.nan   # rad above idle: the speed hold's lever ceiling
         self.h_ramp = math.nan     # m: the final segment's height command at t_ramp
         self.t_ramp = math.nan
         self.v_final = math.nan    # m/s: the final segment's constant sink-rate command
         self.long_protect = False  # the predicted touchdown passed flare_long_protect_x (latched)
+        self.rate_wind_lp = math.nan  # m/s: rate_head_wind's low-passed head wind
 
     def start_final(self, t: float, h: float, v_final: float) -> None:
         """The final segment's ramp starts at the estimated height h and descends at the
@@ -199,6 +212,19 @@ class FlareControl:
             return 1.0
         return ground_speed / max(ground_speed + head_wind, 1.0)
 
+    def rate_head_wind(self, steady: float, gust: float) -> float:
+        """The head wind pitch_rate_factor is given (in the units of its inputs), from the filter's steady-wind and
+        gust estimates along the runway (eq 115's two parts): the steady part alone with
+        flare_pitch_rate_steady_wind, low-passed (first order, from its first value) with
+        flare_pitch_rate_wind_time_constant_s. Read with the gusts in high turbulence the
+        factor swung 0.94-1.05 within a second (Table 2 row 15, docs/autopilot.md sec. 8.10)."""
+        w = steady if self.air_path_steady else steady + gust
+        if self.air_path_tau <= 0.0:
+            return w
+        lp = self.rate_wind_lp
+        self.rate_wind_lp = w if math.isnan(lp) else lp + (w - lp) * min(self.T / self.air_path_tau, 1.0)
+        return self.rate_wind_lp
+
     def final_height(self, t: float) -> float:
         """The final segment's height command at t: the ramp at the sink rate v_final."""
         return self.h_ramp - self.v_final * (t - self.t_ramp)
@@ -249,9 +275,18 @@ class FlareControl:
         speed loss is the pitch-up a heavy aircraft needs to hold the path: unbounded,
         it ends in a tail strike)."""
         floor = u_ref - self.retard_drop / U0
-        self.speed_floor = (self.speed_floor and self.hold_gain > 0.0) or u <= floor
+        self.speed_floor = (self.speed_floor and self.hold_gain > 0.0) or self.at_floor(u <= floor)
         self.speed_error = (floor - u) * U0
         return max(u, floor)
+
+    def at_floor(self, below: bool) -> bool:
+        """Whether the floor is reached: the airspeed at or below it (below) for
+        flare_speed_floor_persistence_s unbroken (one sample with 0). Row 19 of Table 2 (head
+        wind with shear) reached the retard 0.1 m/s under a floor that a step later was 0.2 m/s
+        under the airspeed: latched, the speed hold kept 60 kN to touchdown and it landed 30 m
+        long (docs/autopilot.md sec. 8.10)."""
+        self.floor_time = self.floor_time + self.T if below else 0.0
+        return below and self.floor_time >= self.floor_persist - 1.0e-9
 
     def throttle_rate(self, law_rate: float, lever_above_idle: float = 0.0) -> float:
         """The throttle-rate command: the law's, or toward idle once retarded (the
