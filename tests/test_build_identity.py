@@ -194,20 +194,20 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fc30628f0b8496f1bcdd497a0ce86f1dd456c0870e73ac11bdfa827ee62ddcf3",
-    "autopilot": "d72bf8f1a55b46cfec202db715e06bf8bd89f1bec9e4c1c1004f9c9e17ed28da",
+    "autopilot": "1ad9dfd24198da03ba2269faebaac813a328511cc4a9c934809b4637b6e17aec",
     "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
     "wind": "769b736c37a8aa6f730e642a25ebb939d48cc0f2705195a611f1ccf3b5e468b1",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.3526094979657,
-    "x_rwy": 397.5658209520615,
-    "y_rwy": 0.07815028307272885,
-    "sink_rate": 0.6683809231555733,
-    "theta": 0.10636860088788333,
-    "phi": 0.033465116829948335,
-    "psi": 0.007764470432681898,
+    "time": 110.35203680102708,
+    "x_rwy": 397.52952294051016,
+    "y_rwy": 0.07812209591335381,
+    "sink_rate": 0.6685270297786436,
+    "theta": 0.10642773834972846,
+    "phi": 0.033466922941005804,
+    "psi": 0.007768680825433888,
 }
 
 

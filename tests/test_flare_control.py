@@ -18,6 +18,15 @@ def _control() -> FlareControl:
     return FlareControl(load_gains()["guidance"], 0.1)
 
 
+def _slow_until_latched(c: FlareControl, u_ref: float, u: float, U0: float) -> None:
+    """The airspeed held at u (under the floor) for as long as the floor's persistence asks."""
+    for _ in range(100):
+        c.speed_reference(u_ref, u, U0)
+        if c.speed_floor:
+            return
+    raise AssertionError("the speed floor never latched")
+
+
 def test_integral_acts_only_in_the_ground_cushion():
     c = _control()
     top = c.int_gear_height
@@ -100,9 +109,10 @@ def test_retard_stops_at_the_speed_floor_and_holds_it_without_the_laws_thrust():
     PI law on the speed below the floor (the law's own throttle, which asks for thrust
     for the path too, held the MD-11 in the air at 240 kN), up to the hold's lever
     maximum above idle; with the hold off, a law asking for more thrust is not followed
-    and one asking for less is (docs/autopilot.md sec. 8.4)."""
-    g = load_gains()["guidance"]
-    c = _control()
+    and one asking for less is (docs/autopilot.md sec. 8.4). The floor latches here on its
+    first sample (persistence 0); the default's 0.3 s is the next test's."""
+    g = {**load_gains()["guidance"], "flare_speed_floor_persistence_s": 0.0}
+    c = FlareControl(g, 0.1)
     U0, u_ref = 61.73, 0.0
     assert c.hold_gain > 0.0 and c.hold_int_gain > 0.0 and 0.0 < c.hold_max < math.radians(10.0)
     assert c.throttle_rate(0.02) == 0.02                       # not retarded: the law's
@@ -201,7 +211,7 @@ def test_long_landing_protection_cuts_the_thrust_and_pushes_the_nose_down():
     c = _control()
     c.update_retard(0.0)
     floor = -c.retard_drop / 61.73
-    c.speed_reference(0.0, floor - 1.0 / 61.73, 61.73)                   # at the floor, slow
+    _slow_until_latched(c, 0.0, floor - 1.0 / 61.73, 61.73)              # at the floor, slow
     assert c.throttle_rate(0.0, math.radians(20.0)) == 0.0               # held at the pull-up's lever
     assert c.hold_top == pytest.approx(math.radians(20.0))
     v_before = c.final_sink_rate(0.64, 3.0, 400.0, 55.0)
@@ -298,8 +308,10 @@ def test_the_pitch_rate_head_wind_is_the_steady_part_or_all_low_passed_as_asked(
 
 def test_the_speed_floor_latches_after_its_persistence_and_at_once_without():
     """docs/autopilot.md sec. 8.10: with flare_speed_floor_persistence_s the floor latches only
-    once the airspeed has stayed at or below it that long; one sample under it does not."""
+    once the airspeed has stayed at or below it that long; one sample under it does not
+    (0.3 s by default: sec. 8.10, round 2)."""
     g = load_gains()["guidance"]
+    assert FlareControl(g, 0.1).floor_persist == pytest.approx(0.3)
     once = FlareControl({**g, "flare_speed_floor_persistence_s": 0.0}, 0.1)
     assert once.at_floor(True)
     fc = FlareControl({**g, "flare_speed_floor_persistence_s": 0.3}, 0.1)
