@@ -175,6 +175,9 @@ with the commands above and say why in the commit.
 The autopilot's and the landing re-recorded for issue 11's decrab law (branch `s22-lateral`,
 docs/autopilot.md 7.10: the gains file's lateral.law_decrab flown from the decrab on): seed 1
 lands 397.6 m past the GPIP instead of 397.2 m, 0.668 instead of 0.670 m/s.
+The autopilot's for issue 11 items 3-4 (session 23, branch `s23-long`, docs/autopilot.md 8.10):
+the air-path pitch rate's wind signal (steady part, low-pass) and the speed floor's
+persistence, three constants in the gains, all off: the touchdown unchanged.
 """
 
 from __future__ import annotations
@@ -198,13 +201,13 @@ SOURCE_DIGESTS = {
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.3526094979657,
-    "x_rwy": 397.5658209520615,
-    "y_rwy": 0.07815028307272885,
-    "sink_rate": 0.6683809231555733,
-    "theta": 0.10636860088788333,
-    "phi": 0.033465116829948335,
-    "psi": 0.007764470432681898,
+    "time": 110.35203680102708,
+    "x_rwy": 397.52952294051016,
+    "y_rwy": 0.07812209591335381,
+    "sink_rate": 0.6685270297786436,
+    "theta": 0.10642773834972846,
+    "phi": 0.033466922941005804,
+    "psi": 0.007768680825433888,
 }
 
 
