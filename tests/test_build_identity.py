@@ -194,7 +194,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "0d60cdb7ed7d6bf91d20fa36663bbfbcade2ea48303e1e059806ffb5e417838c",
-    "autopilot": "ba12138ec25b62e39b2571d3c4ecb0630b053d5faf2825b307cb92b078680d18",
+    "autopilot": "11b0b5051ca897289177206dee90fc736b5766274838de5d183b5a99e2a954be",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
