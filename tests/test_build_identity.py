@@ -191,20 +191,20 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fc30628f0b8496f1bcdd497a0ce86f1dd456c0870e73ac11bdfa827ee62ddcf3",
-    "autopilot": "83fc3057e6b470e47219fa95b0537b29a23fc28dfa049f7914154d2704f60207",
+    "autopilot": "16229103dc708d002203bbd424895f7ce8a9d73043796db401cdf790c1b7c793",
     "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
     "wind": "769b736c37a8aa6f730e642a25ebb939d48cc0f2705195a611f1ccf3b5e468b1",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.3526094979657,
-    "x_rwy": 397.5658209520615,
-    "y_rwy": 0.07815028307272885,
-    "sink_rate": 0.6683809231555733,
-    "theta": 0.10636860088788333,
-    "phi": 0.033465116829948335,
-    "psi": 0.007764470432681898,
+    "time": 110.35260949796567,
+    "x_rwy": 397.5658209520614,
+    "y_rwy": 0.0781502830727654,
+    "sink_rate": 0.6683809231555671,
+    "theta": 0.10636860088788307,
+    "phi": 0.03346511682994827,
+    "psi": 0.00776447043268191,
 }
 
 

@@ -8,7 +8,9 @@ X- = X + F nu out of one product, since issue 15's session 22). One product roun
 differently from four products and three additions, so the two differ in the last bits; these tests bound that
 difference, per call and over a whole closed-loop landing. The landing test also bounds the
 desired lateral path's 2x2 rate product (Autopilot._moving_path), a Python sum instead of
-numpy's product since issue 15's session 20."""
+numpy's product since issue 15's session 20, and (since session 23) the wind states' products
+on Python floats (autopilot._dot6: Cw9's u and alpha rows, and eq 116's z2dot = -Cw9[0] Aw W
+as one precomputed row, Autopilot._z2dot) instead of numpy's."""
 
 from __future__ import annotations
 
@@ -17,6 +19,7 @@ import math
 import numpy as np
 import pytest
 
+import steepland_autopilot.autopilot as autopilot_module
 from steepland.cosim.closed_loop import Scenario, fly
 from steepland_autopilot.autopilot import Autopilot
 from steepland_autopilot.filters import AxisFilter
@@ -64,6 +67,31 @@ def _numpy_moving_path(ap, z, z1):
     p, r = (ap.K_rates @ np.array(zdot[:2])).tolist()
     zdot[3] = zdot[4] = 0.0
     return [z[0], z[1], z[2], p, r, z[5], z[6]], zdot
+
+
+def _numpy_dot6(c, w):
+    """autopilot._dot6 as numpy's product (the rows were numpy arrays of the same floats)."""
+    return float(np.array(c).dot(np.array(w)))
+
+
+def _separate_z2dot(ap, W):
+    """Eq 116 as two products, -Cw9[0] (Aw W)."""
+    return -float(ap._cw9_u.dot(ap.Aw_lon.dot(np.array(W))))
+
+
+def test_wind_state_products_on_floats_equal_numpys_to_rounding():
+    ap = Autopilot()
+    rng = np.random.default_rng(116)
+    worst = {"u": 0.0, "alpha": 0.0, "z2dot": 0.0}
+    for _ in range(500):
+        W = rng.normal(size=6).tolist()
+        for key, got, ref in (("u", autopilot_module._dot6(ap._cw9_u_row, W), _numpy_dot6(ap._cw9_u_row, W)),
+                              ("alpha", autopilot_module._dot6(ap._cw9_a_row, W), _numpy_dot6(ap._cw9_a_row, W)),
+                              ("z2dot", ap._z2dot(W), _separate_z2dot(ap, W))):
+            worst[key] = max(worst[key], abs(got - ref))
+    # unit-sized wind states: ulps of the rows' size
+    size = max(max(map(abs, ap._cw9_u_row)), max(map(abs, ap._cw9_a_row)), max(map(abs, ap._z2dot_row)))
+    assert 0.0 < max(worst.values()) < 1e-13 * size, (worst, size)
 
 
 def _separate_equilibrium(ap, u_d, hdot6, W, eta3):
@@ -155,8 +183,8 @@ def _aircraft_path(run):
 def test_a_landing_with_the_fused_products_is_the_separate_products_landing(monkeypatch):
     """The paper's default approach flown twice in-process (closed loop, turbulence and sensor
     noise seeded): with the fused products and with the separate ones (the filters', eq 109's
-    and the equilibrium's; and the desired path's rate product as numpy's instead of the
-    Python sum it is). Every aircraft signal agrees to 1e-9 of its range over the
+    and the equilibrium's; and the desired path's rate product and the wind states' products
+    as numpy's instead of the Python sums they are). Every aircraft signal agrees to 1e-9 of its range over the
     landing, and the touchdown to far below a mm."""
     fused = fly(Scenario())
     monkeypatch.setattr(AxisFilter, "predict", _separate_predict)
@@ -165,6 +193,8 @@ def test_a_landing_with_the_fused_products_is_the_separate_products_landing(monk
     monkeypatch.setattr(Autopilot, "_feedback", _separate_feedback)
     monkeypatch.setattr(Autopilot, "_equilibrium", _separate_equilibrium)
     monkeypatch.setattr(Autopilot, "_moving_path", _numpy_moving_path)
+    monkeypatch.setattr(autopilot_module, "_dot6", _numpy_dot6)
+    monkeypatch.setattr(Autopilot, "_z2dot", _separate_z2dot)
     separate = fly(Scenario())
     a, b = _aircraft_path(fused), _aircraft_path(separate)
     assert len(fused.t) == len(separate.t) > 2000

@@ -158,6 +158,15 @@ def _a(x) -> np.ndarray:
     return np.asarray(x, dtype=float)
 
 
+def _dot6(c: tuple, w: list) -> float:
+    """The product of a row of six and the six wind states, on Python floats (two numpy calls
+    cost more than the six multiplications; summed left to right, not numpy's way: since issue
+    15's session 23, bounded in tests/test_filter_fusion.py)."""
+    c0, c1, c2, c3, c4, c5 = c
+    w0, w1, w2, w3, w4, w5 = w
+    return c0 * w0 + c1 * w1 + c2 * w2 + c3 * w3 + c4 * w4 + c5 * w5
+
+
 def _floats(values: list) -> np.ndarray:
     """The array of a list of floats: np.fromiter with its length skips np.array's type
     discovery (1.3 against 2.5 us for the law's 39 values, numpy 2.4), the same values."""
@@ -172,12 +181,12 @@ class _StateMemo:
     (_eta) with the steady-wind xi it was computed with, and the throttle lever
     (_throttle_lever)."""
 
-    __slots__ = ("Xl", "Xo", "xl", "xo", "vel", "est", "wind_u", "wo", "ge", "ge_xi", "lever")
+    __slots__ = ("Xl", "Xo", "xl", "xo", "vel", "est", "wind_u", "ge", "ge_xi", "lever")
 
     def __init__(self, Xl, Xo):
         self.Xl, self.Xo = Xl, Xo
         self.xl, self.xo = Xl.tolist(), Xo.tolist()
-        self.vel = self.est = self.wind_u = self.wo = self.ge = self.ge_xi = self.lever = None
+        self.vel = self.est = self.wind_u = self.ge = self.ge_xi = self.lever = None
 
 
 class Autopilot:
@@ -259,6 +268,9 @@ class Autopilot:
         self.Aw_lon = _a(lg["Aw"])
         self.Cw9 = _a(g["longitudinal"]["Cw9"])
         self._cw9_u, self._cw9_a = self.Cw9[0], self.Cw9[1]     # (the rows' views: the same products)
+        # (as Python floats, for _dot6) the two rows and eq 116's z2dot = -Cw9[0] Aw W as one row
+        self._cw9_u_row, self._cw9_a_row = tuple(self._cw9_u.tolist()), tuple(self._cw9_a.tolist())
+        self._z2dot_row = tuple((-(self._cw9_u @ self.Aw_lon)).tolist())
         gu = g["guidance"]
         self.K_slip = _a(gu["K_slip"])
         self._k_slip = tuple(self.K_slip.tolist())      # (_decrab_z: element-wise, on floats)
@@ -408,11 +420,10 @@ class Autopilot:
         return _StateMemo(Xl, Xo)
 
     def _wind_u(self, entry: "_StateMemo") -> float:
-        """Cw9[0] W: what the longitudinal wind states add to u' (numpy's product), once per
+        """Cw9[0] W: what the longitudinal wind states add to u' (_dot6), once per
         state a step (_vertical_path's eq 115 and outputs' airspeed read it)."""
         if entry.wind_u is None:
-            entry.wo = entry.Xo[9:15]           # (the longitudinal wind states: its callers use them too)
-            entry.wind_u = float(self._cw9_u.dot(entry.wo))
+            entry.wind_u = _dot6(self._cw9_u_row, entry.xo[9:15])
         return entry.wind_u
 
     def _ground_effect(self, xl: list, xo: list, xi_o) -> tuple | None:
@@ -438,6 +449,10 @@ class Autopilot:
                 e_o[2] += ge[1]
                 e_o[3] += ge[2]
         return e_l, e_o, xi_l, xi_o
+
+    def _z2dot(self, W: list) -> float:
+        """Eq 116's z2dot = -Cw9[0] Aw W (W the six wind states, Python floats), as one row."""
+        return _dot6(self._z2dot_row, W)
 
     def _x3d(self, x: list) -> list:
         # (Python floats: the same sums as numpy's scalars)
@@ -593,10 +608,9 @@ class Autopilot:
         yfx = (fxs - c.g_sin_g0) / U0 - (c.D_fx_u * xi_lon[0] + c.D_fx_a * xi_lon[1]) + c_u
         yfz = (fzs + c.g_cos_g0) / U0 - (c.D_fz_u * xi_lon[0] + c.D_fz_a * xi_lon[1]) + c_al
         # eq 86: airspeed with the estimated aerodynamic sideslip and angle of attack
-        Xl, Xo = self.lat.X, self.lon.X
-        xl = Xl.tolist()
+        xl = self.lat.X.tolist()
         beta_a = c.beta_aero(xl, xi_lat[0])
-        alpha_a = xo[2] + float(self._cw9_a.dot(Xo[9:15])) + xi_lon[1]
+        alpha_a = xo[2] + _dot6(self._cw9_a_row, xo[9:15]) + xi_lon[1]
         Vm = v["airspeed_meas"] / U0
         yV = math.sqrt(max(Vm * Vm - beta_a * beta_a - alpha_a * alpha_a, 0.0)) - 1.0 - xi_lon[0]
         if xo[5] > self._ge_z_min:
@@ -1099,12 +1113,12 @@ class Autopilot:
         _, _, _, xi_lon = self.eta_pred
         entry = self._state_memo(Xl, Xo)
         z2 = self.du_app - (self._wind_u(entry) + xi_lon[0])   # eq 115 at V_app
-        Wo = entry.wo                                           # (Xo[9:15], by _wind_u)
         if retard:
             z2 = self.flare_ctl.speed_reference(z2, e["u"], U0)
-        z2dot = -float(self._cw9_u.dot(self.Aw_lon.dot(Wo)))                    # eq 116
+        W = entry.xo[9:15]
+        z2dot = self._z2dot(W)                                              # eq 116
         e3 = self.kin.eta3d(self.eta_pred[1])
-        th_d, _, d_T, d_s = self._equilibrium(z2, z5dot, entry.xo[9:15], e3).tolist()
+        th_d, _, d_T, d_s = self._equilibrium(z2, z5dot, W, e3).tolist()
         a_d = self.kin.alpha_for_path(e["phi"], self.theta0 + th_d, e["psi"], z2, e["beta"], gam)  # eq 117
         z = [th_d, z2, a_d, q_d, z5, d_T, d_T * self._eq_S62, d_s]
         zdot = [q_d, z2dot, 0.0, 0.0, z5dot, 0.0, 0.0, 0.0]
@@ -1255,7 +1269,7 @@ class Autopilot:
         ca, sa = c.ca, c.sa
         beta_a = c.beta_aero(xl, xi_l[0])
         u_a = e["u"] + self._wind_u(entry) + xi_o[0]
-        a_a = e["alpha"] + float(self._cw9_a.dot(entry.wo)) + xi_o[1]      # (entry.wo: Xo[9:15])
+        a_a = e["alpha"] + _dot6(self._cw9_a_row, xo[9:15]) + xi_o[1]
         # products, not ** 2: a diverged filter's estimate must overflow to inf (published as 0)
         # rather than raise OverflowError from the float power
         u1 = 1.0 + u_a
