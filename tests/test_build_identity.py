@@ -191,7 +191,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "fc30628f0b8496f1bcdd497a0ce86f1dd456c0870e73ac11bdfa827ee62ddcf3",
-    "autopilot": "16229103dc708d002203bbd424895f7ce8a9d73043796db401cdf790c1b7c793",
+    "autopilot": "733bcb7f435c8a6a8c8ed85187d409d2b43a34616e7bcb08d36ac723590b7da5",
     "mls_sensors": "e4eb797adcf93758edaa0e4d4e7aa043cd02e8d0dfa2fa3e7e9ca9c757a03a6d",
     "wind": "769b736c37a8aa6f730e642a25ebb939d48cc0f2705195a611f1ccf3b5e468b1",
 }

@@ -567,7 +567,8 @@ class Autopilot:
         return geo.x_az - x0, y0, -z0 - geo.h_az
 
     def _measurements(self, v: dict, ok: dict, h_est: float, xo: list):
-        """Measurement vectors (arrays) and validity masks (lists of bools) of both filters
+        """Measurement vectors (lists of floats: the filters' products convert them for less than
+        np.array costs) and validity masks (lists of bools) of both filters
         (eqs 80-86); xo: the longitudinal prediction X^_k as Python floats (lon.X.tolist())."""
         U0 = self.U0
         _, eta_lon, xi_lat, xi_lon = self.eta_pred
@@ -597,8 +598,8 @@ class Autopilot:
                 self._learn_elevation_bias(v, x, y, z)
         c = self._pre
         # lateral: phi, psi, p_b, r_b, y', F_y (less the steady-wind xi term, eq 84)
-        yl = np.array([v["phi_meas"], v["psi_meas"], v["p_meas"], v["r_meas"], y / U0,
-                       v["fy_accel_meas"] / U0 - c.D_fy * xi_lat[0]])
+        yl = [v["phi_meas"], v["psi_meas"], v["p_meas"], v["r_meas"], y / U0,
+              v["fy_accel_meas"] / U0 - c.D_fy * xi_lat[0]]
         # longitudinal
         ca, sa = c.ca, c.sa
         fx, fz = v["fx_accel_meas"], v["fz_accel_meas"]
@@ -619,9 +620,9 @@ class Autopilot:
                 yfx -= ge[3]
                 yfz -= ge[4]
         d_gear = self.kin.gear_offset(xl[0], self.theta0 + xo[0])
-        yo = np.array([v["theta_meas"] - self.theta0, v["q_meas"], x / U0, z / U0, yfx, yfz, yV,
-                       -v["baro_altitude"] / U0, v["baro_sink_rate"] / U0 - eta_lon[5],
-                       -(v["radar_altitude"] + d_gear) / U0])
+        yo = [v["theta_meas"] - self.theta0, v["q_meas"], x / U0, z / U0, yfx, yfz, yV,
+              -v["baro_altitude"] / U0, v["baro_sink_rate"] / U0 - eta_lon[5],
+              -(v["radar_altitude"] + d_gear) / U0]
         return yl, ml, yo, mo
 
     def _learn_elevation_bias(self, v: dict, x: float, y: float, z: float) -> None:

@@ -82,9 +82,10 @@ class AxisFilter:
     def predicted_measurement(self, u_prev) -> np.ndarray:
         return self.C.dot(self.X) + self.Du.dot(u_prev)
 
-    def update(self, y: np.ndarray, valid, u_prev: np.ndarray, gain_set: str) -> np.ndarray:
-        """Measurement update (eqs 87, 90-92); returns the filtered estimate X-_k. valid: one
-        bool per channel (a list or an array)."""
+    def update(self, y, valid, u_prev: np.ndarray, gain_set: str) -> np.ndarray:
+        """Measurement update (eqs 87, 90-92); returns the filtered estimate X-_k. y: the
+        measurements (an array or a list of floats); valid: one bool per channel (a list or an
+        array)."""
         used = self._used_lists[gain_set]
         if type(valid) is list and all(valid):
             # every channel valid (the usual step): nu and X- out of one product, X- kept
