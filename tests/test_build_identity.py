@@ -194,20 +194,20 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "0d60cdb7ed7d6bf91d20fa36663bbfbcade2ea48303e1e059806ffb5e417838c",
-    "autopilot": "11b0b5051ca897289177206dee90fc736b5766274838de5d183b5a99e2a954be",
+    "autopilot": "33732a0a72a25d7016efed82597803e01f864fde0db215dcb3d704fa55e2e16e",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.35203680102708,
-    "x_rwy": 397.52952294051016,
-    "y_rwy": 0.07812209591335381,
-    "sink_rate": 0.6685270297786436,
-    "theta": 0.10642773834972846,
-    "phi": 0.033466922941005804,
-    "psi": 0.007768680825433888,
+    "time": 110.35203680102705,
+    "x_rwy": 397.52952294051,
+    "y_rwy": 0.078122095913391,
+    "sink_rate": 0.6685270297786348,
+    "theta": 0.10642773834972818,
+    "phi": 0.03346692294100579,
+    "psi": 0.007768680825433901,
 }
 
 
