@@ -267,7 +267,7 @@ class Autopilot:
             self._lat_decrab = "lat_decrab"
         self.Aw_lon = _a(lg["Aw"])
         self.Cw9 = _a(g["longitudinal"]["Cw9"])
-        self._cw9_u, self._cw9_a = self.Cw9[0], self.Cw9[1]     # (the rows' views: the same products)
+        self._cw9_u, self._cw9_a = self.Cw9[0], self.Cw9[1]     # (the rows' views)
         # (as Python floats, for _dot6) the two rows and eq 116's z2dot = -Cw9[0] Aw W as one row
         self._cw9_u_row, self._cw9_a_row = tuple(self._cw9_u.tolist()), tuple(self._cw9_a.tolist())
         self._z2dot_row = tuple((-(self._cw9_u @ self.Aw_lon)).tolist())
@@ -431,8 +431,9 @@ class Autopilot:
         estimate split into its steady part (the w_x state's share of Cw9[0] W, and xi) and the
         gust states' rest, for FlareControl.rate_head_wind to choose and low-pass."""
         xi_u = self.eta_pred[3][0]
-        steady = xi_u + float(self._cw9_u[self._i_wx - 9]) * float(Xo[self._i_wx])
-        return self.flare_ctl.rate_head_wind(steady, self._wind_u(self._state_memo(Xl, Xo)) + xi_u - steady)
+        entry = self._state_memo(Xl, Xo)
+        steady = xi_u + self._cw9_u_row[self._i_wx - 9] * entry.xo[self._i_wx]
+        return self.flare_ctl.rate_head_wind(steady, self._wind_u(entry) + xi_u - steady)
 
     def _ground_effect(self, xl: list, xo: list, xi_o) -> tuple | None:
         """GroundEffectModel.forcing at the state (xl, xo) (Python floats) with the steady

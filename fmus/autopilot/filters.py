@@ -60,7 +60,6 @@ class AxisFilter:
             self._update_matrix[name] = np.vstack([np.hstack([-self.C, -self.Du, np.eye(m)]),
                                                    np.hstack([np.eye(n) - Fu @ self.C, -Fu @ self.Du, Fu])])
         self._unused = {name: [i for i, u in enumerate(used) if not u] for name, used in self._used_lists.items()}
-        n = len(self.states)
         self.X = np.zeros(n)       # X^_k: the prediction for the current sample
         self.Xbar = np.zeros(n)    # X-_k: the filtered estimate
         self.nu = np.zeros(len(self.meas))

@@ -66,6 +66,12 @@ from __future__ import annotations
 import math
 
 
+def _lag(prev, x, T: float, tau: float):
+    """One sample T of a first-order lag of time constant tau from prev toward x (floats or
+    arrays; the step's share capped at 1, and 1 for tau <= 0: x itself)."""
+    return prev + (x - prev) * (min(T / tau, 1.0) if tau > 0.0 else 1.0)
+
+
 class FlareControl:
     def __init__(self, guidance: dict, T: float):
         self.T = float(T)
@@ -222,7 +228,7 @@ class FlareControl:
         if self.air_path_tau <= 0.0:
             return w
         lp = self.rate_wind_lp
-        self.rate_wind_lp = w if math.isnan(lp) else lp + (w - lp) * min(self.T / self.air_path_tau, 1.0)
+        self.rate_wind_lp = w if math.isnan(lp) else _lag(lp, w, self.T, self.air_path_tau)
         return self.rate_wind_lp
 
     def final_height(self, t: float) -> float:
@@ -338,10 +344,9 @@ class FlareControl:
             u = -self.gust_ff * (dHw @ W_ge)
             if self.turb_factor != 0.0:
                 v = -self.gust_ff * self.turb_factor * (dHw @ W)
-                a = min(self.T / self.turb_tau, 1.0) if self.turb_tau > 0.0 else 1.0
-                self.turb_lp = self.turb_lp + (v - self.turb_lp) * a
+                self.turb_lp = _lag(self.turb_lp, v, self.T, self.turb_tau)
         tau = self.gust_tau if W_ge is None else self.ge_tau
         if tau > 0.0:
-            self.gust_lp = self.gust_lp + (u - self.gust_lp) * min(self.T / tau, 1.0)
+            self.gust_lp = _lag(self.gust_lp, u, self.T, tau)
             u = self.gust_lp
         return u + self.turb_lp if W_ge is not None else u

@@ -64,8 +64,8 @@ LONG_PROTECTION_KEYS = ("flare_long_protect_x", "flare_long_protect_gear_height"
                         "flare_long_protect_lever_deg", "flare_long_protect_sink_rate_max",
                         "flare_long_protect_elevator_deg_per_m", "flare_long_protect_elevator_deg_per_mps",
                         "flare_long_protect_elevator_max_deg")
-#: the flare's air-path pitch rate's wind signal and the speed floor's latch (sec. 8.10), optional
-AIR_PATH_RATE_KEYS = ("flare_pitch_rate_steady_wind", "flare_pitch_rate_wind_time_constant_s",
+#: optional flare entries of sec. 8.10: the air-path pitch rate's wind signal and the speed floor's latch
+FLARE_RATE_AND_FLOOR_KEYS = ("flare_pitch_rate_steady_wind", "flare_pitch_rate_wind_time_constant_s",
                       "flare_speed_floor_persistence_s")
 
 
@@ -251,7 +251,7 @@ def gains_dict(design: Design) -> dict:
                                          "flare_ground_effect_feedforward", "flare_gust_turbulence_factor",
                                          "flare_gust_turbulence_time_constant_s",
                                          "flare_ground_effect_time_constant_s",
-                                         *LONG_PROTECTION_KEYS, *AIR_PATH_RATE_KEYS) if k in gd},
+                                         *LONG_PROTECTION_KEYS, *FLARE_RATE_AND_FLOOR_KEYS) if k in gd},
             "flare_touchdown_pitch_rise": float(gd["flare_touchdown_pitch_rise"]),
             "decrab_tau": float(gd["decrab_tau"]), "decrab_easy_on": float(gd["decrab_easy_on"]),
             "bank_limit": math.radians(float(gd["bank_limit_deg"])),
