@@ -178,6 +178,11 @@ lands 397.6 m past the GPIP instead of 397.2 m, 0.668 instead of 0.670 m/s.
 The autopilot's for issue 11 items 3-4 (session 23, branch `s23-long`, docs/autopilot.md 8.10):
 the air-path pitch rate's wind signal (steady part, low-pass) and the speed floor's
 persistence, three constants in the gains, all off: the touchdown unchanged.
+The aircraft's for issue 12 (session 24, branch `s24-md11`): the first contact with the runway
+plane is that of a main gear, the nose gear or the CG (vehicle.CONTACT_*), recorded with two new
+outputs, td_speed and the Integer td_contact (docs/aircraft.md, "Ground contact"). The pin gains
+those two keys (speed and contact 1, a main gear); its seven values before are unchanged to the
+last digit.
 """
 
 from __future__ import annotations
@@ -193,7 +198,7 @@ import steepland
 from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
-    "aircraft": "0d60cdb7ed7d6bf91d20fa36663bbfbcade2ea48303e1e059806ffb5e417838c",
+    "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
     "autopilot": "3660f723b6c0ab47e09a4d8aade955bb0bc5ec0f7aa4a9adb85499edbacda184",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
@@ -208,6 +213,8 @@ DEFAULT_TOUCHDOWN = {
     "theta": 0.10642773834972818,
     "phi": 0.03346692294100579,
     "psi": 0.007768680825433901,
+    "speed": 57.46601823165262,
+    "contact": 1.0,
 }
 
 

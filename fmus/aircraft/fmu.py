@@ -14,7 +14,14 @@ from steepland.runtime.errors import ModelInputError
 from steepland.runtime.slave import Fmi2Slave
 
 from . import dispersion
-from .interface import INPUTS, OUTPUTS, PARAMETERS, SUBSTEPS_PARAMETER, TOUCHDOWN_OUTPUT
+from .interface import (
+    CONTACT_OUTPUT,
+    INPUTS,
+    OUTPUTS,
+    PARAMETERS,
+    SUBSTEPS_PARAMETER,
+    TOUCHDOWN_OUTPUT,
+)
 from .model import THETA, Air, air_tuple
 from .trim import TrimError
 from .vehicle import Vehicle
@@ -55,6 +62,8 @@ class AircraftFMU(Fmi2Slave):
         self.boolean(name, "output", desc)
         for name, unit, desc in OUTPUTS:
             self.real(name, "output", unit, desc)
+        name, desc = CONTACT_OUTPUT
+        self.integer(name, "output", desc, min=0, max=3)
         self.vehicle: Vehicle | None = None
 
     def _load_data(self) -> tuple[dict[str, float], dict, dict]:
@@ -120,4 +129,5 @@ class AircraftFMU(Fmi2Slave):
             self.td_time, self.td_x_rwy, self.td_y_rwy = td.time, td.x, td.y
             self.td_sink_rate, self.td_theta, self.td_phi, self.td_psi = (td.sink_rate, td.theta,
                                                                           td.phi, td.psi)
+            self.td_speed, self.td_contact = td.speed, td.contact
 

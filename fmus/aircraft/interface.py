@@ -52,6 +52,7 @@ OUTPUTS = (
     ("td_theta", "rad", "pitch angle at touchdown"),
     ("td_phi", "rad", "roll angle at touchdown"),
     ("td_psi", "rad", "yaw angle at touchdown"),
+    ("td_speed", "m/s", "CG speed relative to the runway at touchdown (all three components)"),
     ("trim_alpha", "rad", "angle of attack of the initial trim"),
     ("trim_stabilizer", "rad", "stabilizer of the initial trim"),
     ("trim_thrust", "N", "thrust of the initial trim"),
@@ -94,12 +95,15 @@ PARAMETERS = (
 #: name, description, start, min, max of the Integer parameter
 SUBSTEPS_PARAMETER = ("substeps", "RK4 sub-steps per communication step", SUBSTEPS, 1, 100)
 #: name, description of the Boolean output, declared before OUTPUTS
-TOUCHDOWN_OUTPUT = ("touchdown", "a main gear has touched the runway (latched)")
+TOUCHDOWN_OUTPUT = ("touchdown", "the airframe has touched the runway plane (latched): a gear or the CG")
+#: name, description of the Integer output, declared after OUTPUTS (vehicle.CONTACT_*)
+CONTACT_OUTPUT = ("td_contact", "what touched first: 0 nothing yet, 1 a main gear, 2 the nose gear, "
+                  "3 the airframe (CG at or below the runway plane)")
 
 #: causality -> variable names in declaration order (the same contract in every fmus/<name>/interface.py)
 NAMES = {
     "input": tuple(name for name, *_ in INPUTS),
     "parameter": (tuple(name for name, *_ in PARAMETERS) + tuple(name for name, *_ in dispersion.PARAMETERS)
                   + (SUBSTEPS_PARAMETER[0],)),
-    "output": (TOUCHDOWN_OUTPUT[0],) + tuple(name for name, *_ in OUTPUTS),
+    "output": (TOUCHDOWN_OUTPUT[0],) + tuple(name for name, *_ in OUTPUTS) + (CONTACT_OUTPUT[0],),
 }

@@ -106,6 +106,7 @@ class Airframe:
         # inverse of [[Ixx, -Ixz], [-Ixz, Izz]] for the roll/yaw pair
         self.i_xx, self.i_xz, self.i_zz = self.Izz / det, self.Ixz / det, self.Ixx / det
         self.gear = (d["x_main_gear"], d["y_main_gear"], d["z_main_gear"])
+        self.nose_gear = (d["x_nose_gear"], 0.0, d["z_nose_gear"])
         self.accel = (d["x_accel"], d["y_accel"], d["z_accel"])
         self.thrust_arm = (d["x_thrust"], d["z_thrust"])
         self.eps_t = d["thrust_angle"]

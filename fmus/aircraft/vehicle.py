@@ -41,6 +41,13 @@ _atan2, _hypot = math.atan2, math.hypot
 #: range against a 200-step reference (docs/aircraft.md, Integration).
 SUBSTEPS = 1
 
+
+def _crossing(h0: float, h1: float) -> float:
+    """Fraction of a sub-step at which a height going from h0 to h1 <= 0 reaches 0, in [0, 1]."""
+    f = h0 / (h0 - h1) if h0 > h1 else 1.0
+    return 0.0 if f < 0.0 else 1.0 if f > 1.0 else f
+
+
 # what Vehicle.outputs reports, in the order of Vehicle.output_values
 OUTPUT_NAMES = ("x_rwy", "y_rwy", "z_rwy", "vx_rwy", "vy_rwy", "vz_rwy", "u_body", "v_body",
                 "w_body", "phi", "theta", "psi", "p_body", "q_body", "r_body", "airspeed_true",
@@ -49,8 +56,18 @@ OUTPUT_NAMES = ("x_rwy", "y_rwy", "z_rwy", "vx_rwy", "vy_rwy", "vz_rwy", "u_body
                 "spoiler", "elevator", "rudder", "stabilizer", "throttle")
 
 
+#: which part of the airframe met the ground first (Touchdown.contact, the FMU's td_contact):
+#: none yet; a main gear (a landing); the nose gear (nose first: an impact); the airframe itself,
+#: the CG at or below the runway plane with no gear down first (an impact: the backstop that
+#: ends every flight before the wind and sensors would be handed a negative height)
+CONTACT_NONE, CONTACT_MAIN_GEAR, CONTACT_NOSE_GEAR, CONTACT_AIRFRAME = 0, 1, 2, 3
+
+
 @dataclass
 class Touchdown:
+    """The first contact of the airframe with the runway plane (on or off the runway: the
+    plane extends everywhere): when, where the CG was, its sink rate and speed over the
+    ground, the attitude and which part touched (CONTACT_*)."""
     happened: bool = False
     time: float = math.nan
     x: float = math.nan
@@ -59,6 +76,8 @@ class Touchdown:
     theta: float = math.nan
     phi: float = math.nan
     psi: float = math.nan
+    speed: float = math.nan
+    contact: int = CONTACT_NONE
 
 
 @dataclass
@@ -73,8 +92,8 @@ class Vehicle:
     # step if it starts from that state in that air (calm or steady air); see step()
     _last_eval: tuple | None = field(default=None, init=False, repr=False, compare=False)
 
-    # the CG height above which no main gear can touch the runway, whatever the attitude
-    # (the gear's distance from the CG, plus a metre that no rounding can eat); see step_tuples
+    # the CG height above which no gear can touch the runway, whatever the attitude (the
+    # farther gear's distance from the CG, plus a metre that no rounding can eat); see step_tuples
     _gear_reach: float = field(default=math.inf, init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -82,7 +101,8 @@ class Vehicle:
         # the same IEEE doubles, but scalar arithmetic on numpy.float64 is ~2x slower and
         # every RK4 stage would inherit it.
         self.state = [float(x) for x in self.state]
-        self._gear_reach = math.hypot(*self.aircraft.af.gear) + 1.0
+        af = self.aircraft.af
+        self._gear_reach = max(math.hypot(*af.gear), math.hypot(*af.nose_gear)) + 1.0
 
     @classmethod
     def trimmed(cls, data: dict[str, float], airspeed: float, gamma: float, heading: float,
@@ -153,16 +173,28 @@ class Vehicle:
         self.time += dt
 
     def _check_touchdown(self, before, t0: float, h: float) -> None:
+        """Record the first contact in the sub-step from `before` to self.state, if any: of a
+        main gear, the nose gear or the CG (whichever crossed the runway plane earliest)."""
         s1 = self.state
         ct = math.cos(s1[THETA])
-        h1 = self._gear_height(s1, -math.sin(s1[THETA]), math.sin(s1[PHI]) * ct, math.cos(s1[PHI]) * ct)
-        if h1 > 0.0:
+        l13, l23, l33 = -math.sin(s1[THETA]), math.sin(s1[PHI]) * ct, math.cos(s1[PHI]) * ct
+        h1 = self._gear_height(s1, l13, l23, l33)
+        xn, _, zn = self.aircraft.af.nose_gear
+        hn1 = -(s1[Z] + l13 * xn + l33 * zn)
+        if h1 > 0.0 and hn1 > 0.0 and s1[Z] < 0.0:
             return
-        h0, _ = self.main_gear_height(before)
-        # contact instant by linear interpolation of the gear height over the sub-step, never
-        # outside it: a gear already on or below the runway at its start touched at its start
-        f = h0 / (h0 - h1) if h0 > h1 else 1.0
-        f = 0.0 if f < 0.0 else 1.0 if f > 1.0 else f
+        # each part below the runway at the sub-step's end, with its height at the start
+        parts = []
+        if h1 <= 0.0:
+            parts.append((CONTACT_MAIN_GEAR, self.main_gear_height(before)[0], h1))
+        if hn1 <= 0.0:
+            parts.append((CONTACT_NOSE_GEAR, -self.point_position(before, self.aircraft.af.nose_gear)[2], hn1))
+        if s1[Z] >= 0.0:
+            parts.append((CONTACT_AIRFRAME, -before[Z], -s1[Z]))
+        # contact instant by linear interpolation of the height over the sub-step, never
+        # outside it: a part already on or below the runway at its start touched at its start;
+        # the earliest part is the contact (a tie goes to the main gear, then the nose gear)
+        f, contact = min((_crossing(h0, h1), kind) for kind, h0, h1 in parts)
         s = [a + f * (b - a) for a, b in zip(before, self.state)]
         td = self.touchdown
         td.happened = True
@@ -171,6 +203,14 @@ class Vehicle:
         _, _, _, vz = self.point_position(s, (0.0, 0.0, 0.0))
         td.sink_rate = vz
         td.theta, td.phi, td.psi = s[THETA], s[PHI], s[PSI]
+        td.speed = self.ground_speed_3d(s)
+        td.contact = contact
+
+    def ground_speed_3d(self, s) -> float:
+        """The CG's speed relative to the runway (m/s, all three components)."""
+        l1, l2, l3 = euler_to_dcm(s[PHI], s[THETA], s[PSI])
+        u, v, w = s[U], s[V], s[W]
+        return math.hypot(*(l1[i] * u + l2[i] * v + l3[i] * w for i in range(3)))
 
     # ---- outputs --------------------------------------------------------------
 

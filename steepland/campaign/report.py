@@ -350,11 +350,13 @@ def analyse(out: str | Path, limits: dict | None = None) -> dict:
             cases.append(row)
     params = [p for p, ok in zip(table.column("parameters").to_pylist(), landed) if ok]
     worst = worst_landings(crit, cols["run"][landed], params, int(lim["worst"]))
+    impacts = ground_impacts(cols["run"][landed], td, x_thr)
     return {"campaign": manifest.get("name"), "out": str(out), "runs_planned": manifest.get("runs"),
             "runs_stored": int(table.num_rows), "ok": int((status == "ok").sum()), "failed": len(failed),
             "landed": int(landed.sum()), "no_touchdown": int(((status == "ok") & ~cols["landed"].astype(bool)).sum()),
             "limits": {**lim, "bank_limit_rad": bank}, "bank_limit": bank_text, "gpip_from_threshold": gpip_source,
             "risks": risks, "weighted_risks": weighted, "summary": summary, "cases": cases, "failures": failed[:50], "worst": worst,
+            "impacts": impacts,
             "_metrics": metrics, "_table": table, "_landed": landed,
             "_half_track": float(data["y_main_gear"])}
 
@@ -412,6 +414,52 @@ def worst_landings(crit: dict, runs: np.ndarray, params_json: list[str], count: 
     return out
 
 
+#: the aircraft FMU's td_contact: which part met the runway plane first (fmus/aircraft/vehicle.py)
+CONTACT_MAIN_GEAR = 1
+CONTACT_NAMES = {CONTACT_MAIN_GEAR: "main gear", 2: "nose gear", 3: "airframe"}
+
+
+def ground_impacts(runs: np.ndarray, td: dict, x_thr: np.ndarray) -> list[dict] | None:
+    """The landings whose first contact was not a main gear (the nose gear first, or the
+    airframe: the CG at the runway plane before either gear), each with its figures; None
+    for a store from before the contact was recorded (no td_contact column)."""
+    if "td_contact" not in td:
+        return None
+    out = []
+    for i in np.flatnonzero(td["td_contact"] != CONTACT_MAIN_GEAR):
+        out.append({"run": int(runs[i]), "contact": CONTACT_NAMES.get(int(td["td_contact"][i]), "?"),
+                    "time_s": float(td["td_time"][i]), "x_from_threshold_m": float(x_thr[i]),
+                    "x_cg_from_gpip_m": float(td["td_x_rwy"][i]), "y_cg_m": float(td["td_y_rwy"][i]),
+                    "sink_rate_mps": float(td["td_sink_rate"][i]), "speed_mps": float(td["td_speed"][i]),
+                    "theta_deg": math.degrees(td["td_theta"][i]), "phi_deg": math.degrees(td["td_phi"][i])})
+    return out
+
+
+def _impact_count(impacts: list[dict] | None) -> str:
+    if impacts is None:
+        return "first contact not recorded"
+    kinds = [m["contact"] for m in impacts]
+    return f"{kinds.count('nose gear')} of them nose gear first, {kinds.count('airframe')} airframe first"
+
+
+def _impact_markdown(impacts: list[dict] | None) -> list[str]:
+    lines = ["", "## Landings not on the main gear first", ""]
+    if impacts is None:
+        return lines + ["Not recorded: the store predates the aircraft FMU's td_contact."]
+    lines.append(f"{len(impacts)} landings met the runway plane (on or off the runway) first with the nose gear "
+                 "or the airframe (the CG at the runway plane before either gear: a dive or a steep bank). The "
+                 "run ends there, a recorded outcome counted in every criterion above like any landing (its "
+                 "gear position, sink rate and attitude at that first contact); the gear past the threshold is "
+                 "the lower main gear's position then.")
+    if impacts:
+        lines += ["", "| run | first contact | time (s) | gear past threshold (m) | CG past GPIP (m) | CG y (m) | "
+                  "sink rate (m/s) | speed (m/s) | pitch (deg) | bank (deg) |", "|---|---|---|---|---|---|---|---|---|---|"]
+        lines += [f"| {m['run']} | {m['contact']} | {m['time_s']:.2f} | {m['x_from_threshold_m']:.1f} | "
+                  f"{m['x_cg_from_gpip_m']:.1f} | {m['y_cg_m']:.2f} | {m['sink_rate_mps']:.2f} | {m['speed_mps']:.1f} | "
+                  f"{m['theta_deg']:.1f} | {m['phi_deg']:.1f} |" for m in impacts]
+    return lines
+
+
 def _fmt_p(p) -> str:
     from ..readable import probability  # "< 1e-12", not "7.17e-139"
     return probability(p)
@@ -425,7 +473,8 @@ def markdown(a: dict) -> str:
     lim = a["limits"]
     lines = [f"# Campaign {a['campaign']}: touchdown report", "",
              f"Runs: {a['runs_stored']} stored of {a['runs_planned']} planned; {a['ok']} ok, {a['failed']} failed, "
-             f"{a['landed']} landed, {a['no_touchdown']} without touchdown before the stop time.", "",
+             f"{a['landed']} landed ({_impact_count(a.get('impacts'))}), {a['no_touchdown']} without touchdown "
+             "before the stop time.", "",
              f"Threshold: {a['gpip_from_threshold']} before the GPIP. Bank limit: {a['bank_limit']}.", "",
              "## Touchdown-box risk", "",
              f"Estimate: the normal fit where its normality check passes (p >= 0.05), else the kernel "
@@ -465,6 +514,7 @@ def markdown(a: dict) -> str:
             draws = ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}"
                               for k, v in w["draws"].items())
             lines.append(f"| {w['run']} | {w['score_sd']:.2f} | {w['limiting']} | {draws} |")
+    lines += _impact_markdown(a.get("impacts"))
     if a["failures"]:
         lines += ["", "## Failed runs", ""] + [f"- run {r}: {e}" for r, e in a["failures"]]
     lines += ["", "Files: touchdowns.csv (every run), summary.json, hist_*.png, scatter_touchdown.png.", ""]

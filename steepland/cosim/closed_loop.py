@@ -48,7 +48,8 @@ KT = 1852.0 / 3600.0
 #: the wind FMU's outputs the loop records (Air's wx, wy, ug, vg, wg, pg, qg, rg)
 WIND_OUTPUTS = ("wind_x_rwy", "wind_y_rwy", "u_gust_body", "v_gust_body", "w_gust_body", "p_gust_body",
                 "q_gust_body", "r_gust_body")
-#: the aircraft FMU's touchdown outputs (Touchdown's happened, time, x, y, sink_rate, theta, phi, psi)
+#: the aircraft FMU's touchdown outputs (Touchdown's happened, time, x, y, sink_rate, theta, phi, psi,
+#: speed, contact)
 TOUCHDOWN_OUTPUTS = ("touchdown", *(f"td_{k}" for k in TOUCHDOWN))
 
 #: Run.figures()' names for three of landing_metrics' figures (the rest keep theirs): the
@@ -98,7 +99,8 @@ class Run:
     the names and units the FMUs declare (aircraft.*, wind.*, sensors.*, autopilot.*), the type
     `steepland.fly` returns; `t`, `truth`, `wind`, `sensors` and `ap` are views of it (time, and
     each component's variable -> array). Beside it what only an in-process run has: the
-    vehicle's touchdown record (keys happened, time, x, y, sink_rate, theta, phi, psi), the
+    vehicle's touchdown record (keys happened, time, x, y, sink_rate, theta, phi, psi, speed,
+    contact: the first contact with the runway plane, vehicle.CONTACT_*), the
     autopilot's notes and warnings, its inputs at every step and the autopilot itself."""
     scenario: Scenario
     flight: Flight
@@ -220,8 +222,8 @@ def fly(scn: Scenario | None = None, gains: dict | None = None, stop_at_touchdow
         for k, v in out.items():
             rec["aircraft"].setdefault(k, []).append(v)
         td = veh.touchdown   # as the FMU publishes it: td_* 0 until the touchdown, then latched
-        values = ((True, td.time, td.x, td.y, td.sink_rate, td.theta, td.phi, td.psi) if td.happened
-                  else (False,) + (0.0,) * len(TOUCHDOWN))
+        values = ((True, td.time, td.x, td.y, td.sink_rate, td.theta, td.phi, td.psi, td.speed, td.contact)
+                  if td.happened else (False,) + (0.0,) * (len(TOUCHDOWN) - 1) + (0,))
         for k, v in zip(TOUCHDOWN_OUTPUTS, values):
             rec["aircraft"].setdefault(k, []).append(v)
         for k, v in zip(WIND_OUTPUTS, (air.wx, air.wy, air.ug, air.vg, air.wg, air.pg, air.qg, air.rg)):
@@ -264,7 +266,7 @@ def fly(scn: Scenario | None = None, gains: dict | None = None, stop_at_touchdow
             break
     td = veh.touchdown
     tdd = dict(happened=td.happened, time=td.time, x=td.x, y=td.y, sink_rate=td.sink_rate,
-               theta=td.theta, phi=td.phi, psi=td.psi)
+               theta=td.theta, phi=td.phi, psi=td.psi, speed=td.speed, contact=td.contact)
     columns = {f"{comp}.{n}": np.asarray(v) for comp, d in rec.items() for n, v in d.items()}
     flight = Flight(np.asarray(rec_t), columns, {"backend": "in-process", "step": DT},
                     {k: UNITS.get(k) for k in columns}, seed=scn.seed,

@@ -14,10 +14,12 @@ from pathlib import Path
 
 import numpy as np
 
-#: the touchdown record of the aircraft FMU: its outputs td_<name> (units: TOUCHDOWN_UNITS)
-TOUCHDOWN = ("time", "x_rwy", "y_rwy", "sink_rate", "theta", "phi", "psi")
+#: the touchdown record of the aircraft FMU: its outputs td_<name> (units: TOUCHDOWN_UNITS); the
+#: first contact of the airframe with the runway plane, a landing or an impact: `contact` says
+#: which part touched (1 a main gear, 2 the nose gear, 3 the airframe: fmus/aircraft/vehicle.py CONTACT_*)
+TOUCHDOWN = ("time", "x_rwy", "y_rwy", "sink_rate", "theta", "phi", "psi", "speed", "contact")
 TOUCHDOWN_UNITS = {"time": "s", "x_rwy": "m", "y_rwy": "m", "sink_rate": "m/s", "theta": "rad",
-                   "phi": "rad", "psi": "rad"}
+                   "phi": "rad", "psi": "rad", "speed": "m/s", "contact": None}
 #: the component whose outputs `touchdown` and td_* make the touchdown record
 TOUCHDOWN_COMPONENT = "aircraft"
 
@@ -75,10 +77,12 @@ class Flight(Mapping):
 
     @property
     def touchdown(self) -> dict[str, float]:
-        """Touchdown record of the aircraft FMU (NaN if it did not touch down)."""
+        """Touchdown record of the aircraft FMU (NaN if it did not touch down, and for a field a
+        recording that names its signals left out)."""
         if not self.landed:
             return {k: math.nan for k in TOUCHDOWN}
-        return {k: float(self.columns[f"{TOUCHDOWN_COMPONENT}.td_{k}"][-1]) for k in TOUCHDOWN}
+        cols, prefix = self.columns, f"{TOUCHDOWN_COMPONENT}.td_"
+        return {k: float(cols[prefix + k][-1]) if prefix + k in cols else math.nan for k in TOUCHDOWN}
 
     def row(self, final: list[str] = ()) -> dict:
         """The landing as one row of a campaign's table: landed, td_<name> (the touchdown),
