@@ -182,7 +182,9 @@ The aircraft's for issue 12 (session 24, branch `s24-md11`): the first contact w
 plane is that of a main gear, the nose gear or the CG (vehicle.CONTACT_*), recorded with two new
 outputs, td_speed and the Integer td_contact (docs/aircraft.md, "Ground contact"). The pin gains
 those two keys (speed and contact 1, a main gear); its seven values before are unchanged to the
-last digit.
+last digit. The autopilot's for the same branch: the Boolean parameter altitude_hold_while_armed
+(default false; with hold_while_armed, ALT hold from the heading hold's start): the touchdown
+unchanged.
 """
 
 from __future__ import annotations
@@ -199,7 +201,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
-    "autopilot": "3660f723b6c0ab47e09a4d8aade955bb0bc5ec0f7aa4a9adb85499edbacda184",
+    "autopilot": "05eedffeae4ad5de018a88ca228e00afd16c574d38260ee5309c53068a5a3346",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

@@ -95,3 +95,20 @@ def test_the_report_lists_the_landings_not_on_the_main_gear_first():
     assert "| 122 | nose gear | 73.50 | -1600.0 | -1922.0 | 645.40 | 62.10 | 77.7 | -47.1 | -126.8 |" in text
     # a store from before td_contact: said so, not an empty list
     assert ground_impacts(np.array([7]), {k: v[:1] for k, v in td.items() if k != "td_contact"}, np.zeros(1)) is None
+
+
+def test_altitude_hold_while_armed_holds_the_height_before_the_capture():
+    """altitude_hold_while_armed (with hold_while_armed): vertical mode 1 from the heading hold's
+    start on, the height held; without it the vertical axis flies open loop until the capture."""
+    from steepland.cosim.closed_loop import Scenario, fly
+    runs = {on: fly(Scenario(turbulence_level=4, seed=3, t_max=16.0, autopilot_params={
+        "hold_while_armed": True, "altitude_hold_while_armed": on}), stop_at_touchdown=True) for on in (False, True)}
+    for on, r in runs.items():
+        armed = (r.ap["lateral_mode"] == 0) & (r.t > 10.0)
+        assert armed.sum() > 20
+        assert set(np.unique(r.ap["vertical_mode"][armed])) == ({1} if on else {0})
+        assert np.any(r.ap["elevator_cmd"][armed] != 0.0) == on
+    def drift(r):
+        h = r.truth["height_cg"]
+        return float(np.max(np.abs(h[r.t > 8.0] - h[np.searchsorted(r.t, 8.0)])))
+    assert drift(runs[True]) < drift(runs[False])

@@ -723,6 +723,12 @@ class Autopilot:
             self.psi_hold = float(Xl[1])
             self.notes.append(f"t = {self.t:.2f} s: heading hold {math.degrees(self.psi_hold):.1f} deg "
                               f"(localizer armed)")
+            if self.params["altitude_hold_while_armed"] and self.vert_mode == gd.VERT_ARMED:
+                # and ALT hold: the free airframe's phugoid drifts in severe turbulence, and a
+                # capture far from the path's trim puts every surface at its stop for seconds
+                # (docs/md11-data.md, session 24: MD-11 campaign run 122)
+                self.vert_mode = gd.VERT_ALT_HOLD
+                self.h_hold = self._estimates(Xl, Xo)["h"]
         # prediction to the next sample: the command computed last step applies over it (or,
         # when the master passes the outputs on at the end of the autopilot's step, over its
         # second half, the one before over its first half)

@@ -97,6 +97,9 @@ BOOL_PARAMETERS = (
      "measured elevation (elevation_bias.py); false: the elevation is used as measured", True),
     ("outputs_at_step_end", "the master passes this FMU's outputs on when its 0.1 s step ends (libcosim, "
      "steepland's master); false: at the next 0.05 s communication point", True),
+    ("altitude_hold_while_armed", "with hold_while_armed, the vertical axis holds the altitude estimated when "
+     "the heading hold engages (ALT hold, glideslope armed) instead of leaving its commands at trim until the "
+     "localizer capture", False),
 )
 PARAMETER_DEFAULTS = {p[0]: p[3] for p in PARAMETERS}
 PARAMETER_DEFAULTS.update({p[0]: p[2] for p in BOOL_PARAMETERS})
