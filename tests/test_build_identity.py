@@ -178,6 +178,11 @@ lands 397.6 m past the GPIP instead of 397.2 m, 0.668 instead of 0.670 m/s.
 The autopilot's for issue 11 items 3-4 (session 23, branch `s23-long`, docs/autopilot.md 8.10):
 the air-path pitch rate's wind signal (steady part, low-pass) and the speed floor's
 persistence, three constants in the gains, all off: the touchdown unchanged.
+The autopilot's and the landing re-recorded for issue 11 item 5 (session 24, branch `s24-loc`,
+docs/autopilot.md 7.12: the localizer capture path re-planned from the estimates once per time
+constant from 5 to 14 tau): seed 1 lands 397.43 m past the GPIP instead of 397.53 m, at 0.673
+instead of 0.669 m/s; the pin before was time 110.35203680102705, x_rwy 397.52952294051, y_rwy
+0.078122095913391, sink_rate 0.6685270297786348.
 """
 
 from __future__ import annotations
@@ -194,20 +199,20 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "0d60cdb7ed7d6bf91d20fa36663bbfbcade2ea48303e1e059806ffb5e417838c",
-    "autopilot": "3660f723b6c0ab47e09a4d8aade955bb0bc5ec0f7aa4a9adb85499edbacda184",
+    "autopilot": "bf8807cbc23437d787dafc8835effb9751cb7dd9d039a051fd25934fe4be7e2d",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.35203680102705,
-    "x_rwy": 397.52952294051,
-    "y_rwy": 0.078122095913391,
-    "sink_rate": 0.6685270297786348,
-    "theta": 0.10642773834972818,
-    "phi": 0.03346692294100579,
-    "psi": 0.007768680825433901,
+    "time": 110.36960472009306,
+    "x_rwy": 397.4254135759551,
+    "y_rwy": 0.07612085169283386,
+    "sink_rate": 0.6727698398363868,
+    "theta": 0.10660910605594157,
+    "phi": 0.033353220487197736,
+    "psi": 0.007755833985149527,
 }
 
 

@@ -203,3 +203,68 @@ def test_table2_calm_captures_settle_within_40_s(built_system):
     assert figs[2]["localizer_settling"] < 40.0, figs[2]
     assert all(f["lateral_overshoot"] <= 5.0 for f in figs.values()), figs
     assert np.median([f["localizer_settling"] for f in figs.values()]) < 30.0, figs
+
+
+def test_a_replanned_capture_path_starts_at_the_estimate_with_the_path_s_bank_and_converges():
+    """guidance.localizer_replanned_state: the re-planned tail starts at the given offset, rate,
+    acceleration and jerk (the bank and roll rate asked for do not jump), its derivatives are
+    consistent and it converges on the line within ten of its time constants without crossing
+    it (docs/autopilot.md 7.12); the plain path is the first three of localizer_capture_state."""
+    tau = 3.2
+    start = (-6.0, 0.8, -0.05, 0.01)
+    s0 = gd.localizer_replanned_state(0.0, start, tau)
+    assert s0 == pytest.approx(start, abs=1e-12)
+    h = 1e-4
+    for t in (0.5, 2.0, 6.0):
+        ym, ydm, _, _ = gd.localizer_replanned_state(t - h, start, tau)
+        yp, ydp, _, _ = gd.localizer_replanned_state(t + h, start, tau)
+        _, yd, ydd, _ = gd.localizer_replanned_state(t, start, tau)
+        assert (yp - ym) / (2 * h) == pytest.approx(yd, abs=1e-5)
+        assert (ydp - ydm) / (2 * h) == pytest.approx(ydd, abs=1e-5)
+    tail = gd.LOC_REPLAN_RATIO * tau
+    ys = [gd.localizer_replanned_state(t, start, tau)[0] for t in np.linspace(0.0, 10.0 * tail, 401)]
+    assert max(ys) <= 0.05 and abs(ys[-1]) < 0.01 * abs(start[0])
+    for t in (1.0, 12.0, 40.0):
+        assert gd.localizer_capture_path(t, -339.0, 30.7, tau) == gd.localizer_capture_state(t, -339.0, 30.7, tau)[:3]
+
+
+def test_the_autopilot_replans_the_capture_path_from_its_estimates_at_the_replan_times():
+    """Autopilot._replan_capture: no re-plan before the first of guidance.LOC_REPLAN_TIMES; at
+    it the path continues from the estimated offset and cross-track velocity with the old path's
+    acceleration and jerk; one re-plan per time; a new capture (another y0, y0dot, tau) starts
+    over on its own path."""
+    ap = Autopilot()
+    ap.loc_y0, ap.loc_y0dot, ap.loc_tau = -339.0, 30.7, 3.2
+    tau, first = ap.loc_tau, gd.LOC_REPLAN_TIMES[0]
+    e = {"theta": ap.theta0, "u": 0.0, "alpha": 0.0, "y": -7.5, "vy": 0.9}
+    ap._replan_capture(first * tau - 0.1, e)
+    assert ap.loc_replan is None
+    before = gd.localizer_capture_state(first * tau, -339.0, 30.7, tau)
+    ap._replan_capture(first * tau, e)
+    key, n, t_r, st = ap.loc_replan
+    assert n == 1 and t_r == first * tau and st == (-7.5, 0.9, before[2], before[3])
+    assert ap._capture_state(t_r, None) == pytest.approx(st, abs=1e-12)
+    z = ap._capture_z(t_r, e, 0.0, 0.0)
+    assert z[5] * ap.U0 == pytest.approx(-7.5, abs=1e-9)
+    ap._replan_capture(t_r + 0.1, {**e, "y": 50.0})        # not a re-plan time: kept
+    assert ap.loc_replan[1] == 1 and ap.loc_replan[3][0] == -7.5
+    for k in gd.LOC_REPLAN_TIMES[1:]:
+        ap._replan_capture(k * tau, e)
+    assert ap.loc_replan[1] == len(gd.LOC_REPLAN_TIMES)
+    ap._replan_capture(100.0 * tau, {**e, "y": 50.0})      # after the last: kept
+    assert ap.loc_replan[3][0] == -7.5
+    ap.loc_y0 = -300.0                                      # another capture: its own path
+    assert ap._capture_state(t_r, None) == gd.localizer_capture_state(t_r, -300.0, 30.7, tau)
+
+
+def test_table2_head_wind_captures_settle_within_40_s():
+    """Table 2 row 4 (head wind, no turbulence), seeds 2 and 3, in process: before the capture
+    path was re-planned from the estimates the aircraft trailed the path by 3.5 m when it
+    reached the line and took that back at about 0.4 m/s, and both settled in 42-45 s; seed 3's
+    azimuth bias (+0.030 deg) puts the indicated line 2.9 m on the approach side 40 s after
+    the capture (docs/autopilot.md 7.12)."""
+    from steepland.campaign.replay import loop_scenario
+    for seed in (2, 3):
+        p = {**TABLE2[3].parameters(), "wind.seed": seed, "sensors.seed": seed + 1_000_003}
+        f = fly(loop_scenario(p)).figures()
+        assert f["lateral_settling_time"] <= 40.0 and f["lateral_overshoot"] <= 5.0, (seed, f)

@@ -357,6 +357,7 @@ class Autopilot:
         self.loc_y0dot = 0.0               # and its rate (m/s)
         self.loc_tau = math.nan            # capture path time constant (NaN: no path)
         self.loc_tail = None               # (y0, y0dot, tau, the path's tail start) (_capture_z)
+        self.loc_replan = None             # ((y0, y0dot, tau), re-plans made, time, start) (_replan_capture)
         self.parallel_logged = False       # the parallel-offset warning was given
         self.t_decrab = math.nan
         self.t_flare = math.nan
@@ -982,7 +983,7 @@ class Autopilot:
         tail = self.loc_tail
         if tail is None or tail[0] != (y0, y0dot, tau):
             tail = self.loc_tail = ((y0, y0dot, tau), gd.localizer_capture_tail_start(y0, y0dot, tau))
-        y_d, ydot_d, yddot_d = gd.localizer_capture_path(tc, y0, y0dot, tau, tail[1])
+        y_d, ydot_d, yddot_d = self._capture_state(tc, tail[1])[:3]
         U0_Vh, vbx, vbz, ct, st, b0 = terms or self._capture_terms(e)
         v = ydot_d / U0
         acc = yddot_d / U0
@@ -1015,6 +1016,28 @@ class Autopilot:
             psi_dot = acc / (R * cos(psi + delta))
             phi = atan(U0_Vh * psi_dot / g)
         return [phi, psi, beta, 0.0, 0.0, y_d / U0, 0.0]
+
+    def _capture_state(self, tc: float, tail: tuple) -> tuple:
+        """(offset, rate, acceleration, jerk) of the capture path tc seconds after the capture,
+        on its last re-plan (_replan_capture) if one was made."""
+        y0, y0dot, tau = self.loc_y0, self.loc_y0dot, self.loc_tau
+        rp = self.loc_replan
+        if rp is not None and rp[0] == (y0, y0dot, tau) and tc >= rp[2]:
+            return gd.localizer_replanned_state(tc - rp[2], rp[3], tau)
+        return gd.localizer_capture_state(tc, y0, y0dot, tau, tail)
+
+    def _replan_capture(self, tc: float, e: dict) -> None:
+        """At the capture path's re-plan times (guidance.LOC_REPLAN_TIMES) start the rest of
+        the path at the estimated offset and cross-track velocity, with the path's own
+        acceleration and jerk (docs/autopilot.md 7.12)."""
+        key = (self.loc_y0, self.loc_y0dot, self.loc_tau)
+        rp = self.loc_replan
+        n = rp[1] if rp is not None and rp[0] == key else 0
+        times = gd.LOC_REPLAN_TIMES
+        if n < len(times) and tc >= times[n] * self.loc_tau:
+            tail = self.loc_tail[1] if self.loc_tail is not None and self.loc_tail[0] == key else None
+            _, _, acc, jerk = self._capture_state(tc, tail)
+            self.loc_replan = (key, n + 1, tc, (e["y"], e["vy"], acc, jerk))
 
     def _moving_path(self, z: list, z1: list) -> tuple[list, list]:
         """(z, z') of a desired lateral path known at this sample (z) and the next (z1), as
@@ -1061,6 +1084,7 @@ class Autopilot:
             zdot = [0.0] * 7
         elif self.lat_mode != gd.LAT_DECRAB and math.isfinite(self.loc_tau):
             tc = t - self.t_engage_lat
+            self._replan_capture(tc, e)
             k = self._capture_terms(e)
             z, zdot = self._moving_path(self._capture_z(tc, e, wx, wy, k), self._capture_z(tc + self.T, e, wx, wy, k))
         elif self.lat_mode != gd.LAT_DECRAB:

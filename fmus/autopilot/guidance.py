@@ -126,6 +126,12 @@ def localizer_capture_tail_start(y0: float, y0dot: float, tau: float) -> tuple[f
 
 def localizer_capture_path(t: float, y0: float, y0dot: float, tau: float,
                            tail: tuple | None = None) -> tuple[float, float, float]:
+    """(offset, rate, acceleration) of localizer_capture_state."""
+    return localizer_capture_state(t, y0, y0dot, tau, tail)[:3]
+
+
+def localizer_capture_state(t: float, y0: float, y0dot: float, tau: float,
+                            tail: tuple | None = None) -> tuple[float, float, float, float]:
     """(offset, its rate, its acceleration) t seconds after the localizer capture on its
     path (an addition to the paper, whose law takes the offset and the heading error as it
     finds them at eq 111): y(t) = (y0 + b1 t + b2 t^2 + b3 t^3) exp(-t/tau), a quadruple pole,
@@ -136,14 +142,38 @@ def localizer_capture_path(t: float, y0: float, y0dot: float, tau: float,
     (docs/autopilot.md 7.6). From LOC_TAIL_START tau on, the tail: a faster quadruple pole
     continuing it (offset to jerk), so that the last metres do not take the polynomial's
     slow decay (the 30 deg intercept's path was within 1 m only 31 s after the capture).
-    `tail`: localizer_capture_tail_start(y0, y0dot, tau), if the caller keeps it."""
+    `tail`: localizer_capture_tail_start(y0, y0dot, tau), if the caller keeps it.
+    Returns (offset, rate, acceleration, jerk)."""
     t = max(t, 0.0)
     t1 = LOC_TAIL_START * tau
     if t <= t1:
-        return _quadruple_pole(t, y0, y0dot, 0.0, 0.0, tau)[:3]
+        return _quadruple_pole(t, y0, y0dot, 0.0, 0.0, tau)
     if tail is None:
         tail = localizer_capture_tail_start(y0, y0dot, tau)
-    return _quadruple_pole(t - t1, *tail, LOC_TAIL_RATIO * tau)[:3]
+    return _quadruple_pole(t - t1, *tail, LOC_TAIL_RATIO * tau)
+
+
+#: the capture path re-planned from the estimates: at these multiples of its time constant
+#: after the capture (once per tau from 5 to 14 tau: 16-45 s for Table 2's 3.2 s; the path
+#: is 20 m out at 5 tau, and the aircraft came to trail it by 2-3.5 m), the rest of the path is
+#: replaced by a tail (a quadruple pole of LOC_REPLAN_RATIO tau) that starts at the ESTIMATED
+#: offset and cross-track velocity and at the path's own acceleration and jerk (so the
+#: desired bank and roll rate stay continuous). The law's position loop took a 3.5 m trail
+#: back at only about 0.4 m/s; a re-planned tail flies it in as a path, its bank fed forward.
+#: Re-planning on to the decrab (60 tau) settled fewer (79 of 100 against 82, in process): in
+#: track it follows the turbulence (docs/autopilot.md 7.12)
+LOC_REPLAN_TIMES = tuple(float(k) for k in range(5, 15))
+#: the re-planned tail's time constant, in the capture path's: faster than the first tail's
+#: 0.65 (the re-planned offsets are metres, not hundreds of metres); in process 0.65 / 0.5 / 0.4
+#: settled 82 / 87 / 88 of Table 2's 100, but with 0.4 the calm head-wind rows (4 and 19, seed
+#: 3) swing back out of the band after 40 s (48.9 s) (docs/autopilot.md 7.12)
+LOC_REPLAN_RATIO = 0.5
+
+
+def localizer_replanned_state(t: float, start: tuple, tau: float) -> tuple[float, float, float, float]:
+    """(offset, rate, acceleration, jerk) t seconds after a re-plan of the capture path of
+    time constant tau that started at `start` = (offset, rate, acceleration, jerk)."""
+    return _quadruple_pole(max(t, 0.0), *start, LOC_REPLAN_RATIO * tau)
 
 
 def _capture_path_peaks(y0: float, y0dot: float, tau: float) -> tuple[float, float]:
