@@ -185,6 +185,11 @@ those two keys (speed and contact 1, a main gear); its seven values before are u
 last digit. The autopilot's for the same branch: the Boolean parameter altitude_hold_while_armed
 (default false; with hold_while_armed, ALT hold from the heading hold's start): the touchdown
 unchanged.
+The autopilot's and the landing re-recorded for issue 11 item 5 (session 24, branch `s24-loc`,
+docs/autopilot.md 7.12: the localizer capture path re-planned from the estimates once per time
+constant from 5 to 14 tau): seed 1 lands 397.43 m past the GPIP instead of 397.53 m, at 0.673
+instead of 0.669 m/s; the pin before was time 110.35203680102705, x_rwy 397.52952294051, y_rwy
+0.078122095913391, sink_rate 0.6685270297786348.
 """
 
 from __future__ import annotations
