@@ -178,6 +178,9 @@ lands 397.6 m past the GPIP instead of 397.2 m, 0.668 instead of 0.670 m/s.
 The autopilot's for issue 11 items 3-4 (session 23, branch `s23-long`, docs/autopilot.md 8.10):
 the air-path pitch rate's wind signal (steady part, low-pass) and the speed floor's
 persistence, three constants in the gains, all off: the touchdown unchanged.
+The autopilot's for issue 11 item 2 (session 24, branch `s24-sink`, docs/autopilot.md 8.12): the
+landing's margins for the turbulence measured on the glideslope (turbulence_level.py, optional
+gains keys, absent: off): the gains file and the touchdown unchanged.
 """
 
 from __future__ import annotations
@@ -194,7 +197,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "0d60cdb7ed7d6bf91d20fa36663bbfbcade2ea48303e1e059806ffb5e417838c",
-    "autopilot": "3660f723b6c0ab47e09a4d8aade955bb0bc5ec0f7aa4a9adb85499edbacda184",
+    "autopilot": "bc61a8fa9e221b43afed4821647a8b1de3edbc4bafb20729cfc4110f3aef537c",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

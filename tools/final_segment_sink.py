@@ -28,6 +28,7 @@ import numpy as np
 from flare_sink_estimate import NO_TURBULENCE, _row_scenario
 
 from steepland.cosim.closed_loop import fly
+from steepland.design.pipeline import TURBULENCE_MARGIN_KEYS
 from steepland_autopilot.autopilot import load_gains
 
 VERT_FINAL = 5
@@ -74,7 +75,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     gains = copy.deepcopy(load_gains())
     for key, value in args.set:
-        if key not in gains["guidance"]:
+        if key not in gains["guidance"] and key not in TURBULENCE_MARGIN_KEYS:
             raise SystemExit(f"--set: {key!r} is not a [guidance] constant of the gains file")
         gains["guidance"][key] = value
     ge = 1.0

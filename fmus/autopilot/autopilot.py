@@ -36,6 +36,7 @@ from .interface import ESTIMATE_OUTPUTS, MEAS_NAMES, PARAMETER_DEFAULTS
 from .kinematics import Kinematics
 from .qbar_schedule import DynamicPressureSchedule
 from .saturation_gain import SaturationGain
+from .turbulence_level import TurbulenceLevel
 
 GAINS_FILE = "autopilot_gains.json"
 #: m: the most height above the flare path at its engagement the law corrects by itself
@@ -316,10 +317,14 @@ class Autopilot:
         # (the ground speed in calm air), not at the design point's
         self.flare = gd.FlarePath(p["flare_height"], self.gs, p["touchdown_sink_rate"], gu["flare_aim_x"],
                                   self.kin.gear_offset(0.0, self.theta0 + gu["flare_touchdown_pitch_rise"]), self.v_app)
+        self._flare_nominal = self.flare
+        # the landing's margins for the turbulence measured on the glideslope (sec. 8.12)
+        self.turb = TurbulenceLevel(gu)
         # the filters' index maps
         li, oi = self.lat.index, self.lon.index
         self._i_wy = li["w_y"]
         self._i_wx = oi["w_x"]
+        self._i_w1 = oi["w1"]
         self._gate_sd = (self.lat.innovation_sd(), self.lon.innovation_sd())
         self._pre = _Preprocessing(g, self.kin.g, li, oi)
         self.el_bias = ElevationBias()
@@ -368,6 +373,9 @@ class Autopilot:
         self.t_init = math.nan             # when the filters started
         self.h_hold = 0.0
         self.flare_ctl.reset()
+        self.turb.reset()
+        self.flare = self._flare_nominal
+        self.v_td = float(self.params["touchdown_sink_rate"])   # m/s: the flare path's end sink rate
         self.el_bias.reset()
         self.elevator_gain.reset()
         self.qbar.reset()
@@ -879,9 +887,13 @@ class Autopilot:
         elif vm == gd.VERT_GS_CAPTURE:
             if abs(below) < 1.0 and abs(e["vz"] - e["vx"] * self.tan_gs) < 0.3:
                 self.vert_mode = gd.VERT_GS_TRACK
-        if self.vert_mode in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK) and e["h"] <= p["flare_height"]:
+        if self.turb.active and self.vert_mode == gd.VERT_GS_TRACK:
+            self.turb.update(float(Xo[self._i_w1]))
+        if self.vert_mode in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK) and e["h"] <= self.turb.flare_height(p["flare_height"]):
             self.vert_mode = gd.VERT_FLARE
             self.t_flare = t
+            if self.turb.level > 0.0:   # (0 when not active: the nominal path)
+                self._turbulence_flare_path()
             # engaged late, far above the glideslope (a capture from above not completed):
             # the path is moved along x so that it asks for at most FLARE_LATE_HEIGHT m of
             # correction (it then lands that much longer) instead of a dive onto its
@@ -917,6 +929,15 @@ class Autopilot:
             self.t_decrab = t
             self.psi_crab = float(self.z_lat[1])
 
+    def _turbulence_flare_path(self) -> None:
+        """The flare path and touchdown sink rate for the turbulence level measured on the
+        glideslope (turbulence_level.py, sec. 8.12), at the flare's engagement."""
+        nominal = self._flare_nominal
+        h_f, self.v_td, aim = self.turb.landing(nominal.h_f, float(self.params["touchdown_sink_rate"]), nominal.aim_x)
+        self.flare = gd.FlarePath(h_f, self.gs, self.v_td, aim, nominal.gear_offset, self.v_app)
+        self.notes.append(f"t = {self.t:.2f} s: turbulence measured {self.turb.rms:.3f} m/s rms (level "
+                          f"{self.turb.level:.2f}): flare from {h_f:.1f} m, sink {self.v_td:.2f} m/s, aim {aim:.0f} m")
+
     def _gear_height(self, e: dict) -> float:
         """The estimated height of the lower main-gear tyre above the runway (m), from the
         estimates e."""
@@ -925,13 +946,13 @@ class Autopilot:
     def _start_final(self, t: float, e: dict) -> None:
         """The final segment's constant sink-rate ramp, from the estimated height (sec. 8.3)."""
         gear = self._gear_height(e)
-        v = self.flare_ctl.final_sink_rate(self.params["touchdown_sink_rate"], gear, e["x"] - self.flare_shift, e["vx"])
+        v = self.flare_ctl.final_sink_rate(self.v_td, gear, e["x"] - self.flare_shift, e["vx"])
         self.flare_ctl.start_final(t, e["h"], v)
 
     def _steer_final(self, t: float, e: dict, gear: float) -> None:
         """The final segment's touchdown-point loop (sec. 8.10), from the estimates and the
         estimated gear height."""
-        self.flare_ctl.steer_final(t, e["h"], e["vz"], self.params["touchdown_sink_rate"], gear, e["x"] - self.flare_shift, e["vx"])
+        self.flare_ctl.steer_final(t, e["h"], e["vz"], self.v_td, gear, e["x"] - self.flare_shift, e["vx"])
 
     # ---- desired paths and the law --------------------------------------------------------
 

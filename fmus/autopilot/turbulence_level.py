@@ -1,0 +1,81 @@
+"""The turbulence the aircraft measures on the glideslope, and the landing's margin for it
+(issue 11, item 2; docs/autopilot.md sec. 8.12).
+
+The measure is the rms of the longitudinal filter's vertical gust estimate (its w1 state,
+m/s along body z) over the glideslope track: no truth from the wind model. In process over
+Table 2's rows (seeds 1-2) it reads about 0.10 m/s without turbulence (the estimate's own
+noise), 0.20 m/s in the paper's average and 0.37 m/s in its high turbulence (sec. 8.12).
+It is mapped to a level between 0 and 1, linear between `flare_turbulence_rms_low` and
+`flare_turbulence_rms_high` (m/s); the landing's margins scale with that level, each at
+full level:
+
+* `flare_turbulence_sink_cut` (m/s): the touchdown sink rate the flare path ends on and
+  the final segment starts from is lowered by this much;
+* `flare_turbulence_height_rise` (m): the flare engages this much higher, on a longer
+  path to the same aim point;
+* `flare_turbulence_aim_shift` (m): the aim point moves this far along the runway.
+
+Airline practice adds to the approach speed half the steady head wind and the gust
+increment for the same reason: a margin against a gust the aircraft meets in the last
+seconds, where the flight path follows the elevator over 1-2 s (sec. 8.11). All three are
+0 (off) unless the design file sets them, and the level is 0 unless rms_high > rms_low.
+"""
+
+from __future__ import annotations
+
+import math
+
+
+class TurbulenceLevel:
+    def __init__(self, guidance: dict):
+        self.rms_low = float(guidance.get("flare_turbulence_rms_low", 0.0))
+        self.rms_high = float(guidance.get("flare_turbulence_rms_high", 0.0))
+        self.sink_cut = float(guidance.get("flare_turbulence_sink_cut", 0.0))
+        self.height_rise = float(guidance.get("flare_turbulence_height_rise", 0.0))
+        self.aim_shift = float(guidance.get("flare_turbulence_aim_shift", 0.0))
+        for key, value in (("flare_turbulence_rms_low", self.rms_low), ("flare_turbulence_rms_high", self.rms_high),
+                           ("flare_turbulence_sink_cut", self.sink_cut),
+                           ("flare_turbulence_height_rise", self.height_rise)):
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"gains file [guidance] {key} = {value!r}: must be finite and >= 0")
+        if not math.isfinite(self.aim_shift):
+            raise ValueError(f"gains file [guidance] flare_turbulence_aim_shift = {self.aim_shift!r}: must be finite")
+        self.reset()
+
+    @property
+    def active(self) -> bool:
+        """Whether any margin can be non-zero (the law is the plain one otherwise)."""
+        return self.rms_high > self.rms_low and (self.sink_cut > 0.0 or self.height_rise > 0.0
+                                                 or self.aim_shift != 0.0)
+
+    def reset(self) -> None:
+        self.sum_sq = 0.0   # (m/s)^2: the vertical gust estimate squared, summed over the samples
+        self.samples = 0
+
+    def update(self, w_gust: float) -> None:
+        """One sample of the filter's vertical gust estimate (m/s), on the glideslope track."""
+        self.sum_sq += w_gust * w_gust
+        self.samples += 1
+
+    @property
+    def rms(self) -> float:
+        """m/s: the rms of the samples so far (0 before the first)."""
+        return math.sqrt(self.sum_sq / self.samples) if self.samples else 0.0
+
+    @property
+    def level(self) -> float:
+        """0 at or below rms_low, 1 at or above rms_high, linear between; 0 when not active."""
+        if not self.active:
+            return 0.0
+        return min(max((self.rms - self.rms_low) / (self.rms_high - self.rms_low), 0.0), 1.0)
+
+    def flare_height(self, nominal: float) -> float:
+        """m: the height at which the flare engages at the present level."""
+        return nominal + self.height_rise * self.level
+
+    def landing(self, flare_height: float, sink_rate: float, aim_x: float) -> tuple[float, float, float]:
+        """(flare height m, touchdown sink rate m/s, aim point m) at the present level, from
+        the nominal ones; the sink rate kept at or above 0.1 m/s."""
+        k = self.level
+        return (flare_height + self.height_rise * k, max(sink_rate - self.sink_cut * k, 0.1),
+                aim_x + self.aim_shift * k)
