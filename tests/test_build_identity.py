@@ -197,7 +197,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "0d60cdb7ed7d6bf91d20fa36663bbfbcade2ea48303e1e059806ffb5e417838c",
-    "autopilot": "bc61a8fa9e221b43afed4821647a8b1de3edbc4bafb20729cfc4110f3aef537c",
+    "autopilot": "4c1acd8a60048477b79c3cf547b4e0ed9ad17784b606729edbcd52ca96a796fa",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

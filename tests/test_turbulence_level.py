@@ -87,3 +87,13 @@ def test_the_measure_separates_the_turbulence_and_lowers_the_path_in_high_turbul
     assert any("turbulence measured" in n for n in high.notes)
     assert not any("turbulence measured" in n for n in calm.notes)
     assert calm.touchdown["happened"] and high.touchdown["happened"]
+
+
+def test_a_margin_with_no_flare_path_is_refused_when_the_autopilot_is_made():
+    from steepland_autopilot.autopilot import Autopilot
+    g = copy.deepcopy(load_gains())
+    g["guidance"].update(ON, flare_turbulence_height_rise=10.0)   # ends below the runway at full level
+    with pytest.raises(ValueError, match="flare_turbulence_.*no path"):
+        Autopilot(g)
+    g["guidance"]["flare_turbulence_height_rise"] = 0.0
+    assert Autopilot(g).turb.active

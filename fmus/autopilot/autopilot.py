@@ -318,8 +318,15 @@ class Autopilot:
         self.flare = gd.FlarePath(p["flare_height"], self.gs, p["touchdown_sink_rate"], gu["flare_aim_x"],
                                   self.kin.gear_offset(0.0, self.theta0 + gu["flare_touchdown_pitch_rise"]), self.v_app)
         self._flare_nominal = self.flare
-        # the landing's margins for the turbulence measured on the glideslope (sec. 8.12)
+        # the landing's margins for the turbulence measured on the glideslope (sec. 8.12); their
+        # path at full level is built here once, so that a margin with no path is refused now
         self.turb = TurbulenceLevel(gu)
+        if self.turb.active:
+            h_f, v_td, aim = self.turb.landing(p["flare_height"], p["touchdown_sink_rate"], gu["flare_aim_x"], 1.0)
+            try:
+                gd.FlarePath(h_f, self.gs, v_td, aim, self.flare.gear_offset, self.v_app)
+            except ValueError as err:
+                raise ValueError(f"gains file [guidance] flare_turbulence_*: at full level {err}") from None
         # the filters' index maps
         li, oi = self.lat.index, self.lon.index
         self._i_wy = li["w_y"]

@@ -73,9 +73,10 @@ class TurbulenceLevel:
         """m: the height at which the flare engages at the present level."""
         return nominal + self.height_rise * self.level
 
-    def landing(self, flare_height: float, sink_rate: float, aim_x: float) -> tuple[float, float, float]:
-        """(flare height m, touchdown sink rate m/s, aim point m) at the present level, from
-        the nominal ones; the sink rate kept at or above 0.1 m/s."""
-        k = self.level
+    def landing(self, flare_height: float, sink_rate: float, aim_x: float,
+                level: float | None = None) -> tuple[float, float, float]:
+        """(flare height m, touchdown sink rate m/s, aim point m) at the present level (or at
+        `level`), from the nominal ones; the sink rate kept at or above 0.1 m/s."""
+        k = self.level if level is None else level
         return (flare_height + self.height_rise * k, max(sink_rate - self.sink_cut * k, 0.1),
                 aim_x + self.aim_shift * k)
