@@ -190,6 +190,9 @@ docs/autopilot.md 7.12: the localizer capture path re-planned from the estimates
 constant from 5 to 14 tau): seed 1 lands 397.43 m past the GPIP instead of 397.53 m, at 0.673
 instead of 0.669 m/s; the pin before was time 110.35203680102705, x_rwy 397.52952294051, y_rwy
 0.078122095913391, sink_rate 0.6685270297786348.
+The autopilot's for issue 11 item 2 (session 24, branch `s24-sink`, docs/autopilot.md 8.12): the
+landing's margins for the turbulence measured on the glideslope (turbulence_level.py, optional
+gains keys, absent: off): the gains file and the touchdown unchanged.
 """
 
 from __future__ import annotations
