@@ -208,3 +208,27 @@ def test_a_landing_with_the_fused_products_is_the_separate_products_landing(monk
     assert ta["happened"] and tb["happened"]
     assert abs(ta["x"] - tb["x"]) < 1e-3 and abs(ta["y"] - tb["y"]) < 1e-3
     assert math.isclose(ta["sink_rate"], tb["sink_rate"], rel_tol=1e-6)
+
+
+def test_the_filters_float_lists_are_their_states_along_a_landing(monkeypatch):
+    """AxisFilter.floats hands out the float lists it kept of the last prediction and estimate it
+    made (the next update, the next product and the autopilot's state memo read them instead of
+    a new tolist). That is right only if nothing changes a filter state in place between the
+    list's making and its use: along the default landing every list handed out equals its
+    state's tolist, and most come from the kept ones."""
+    original = AxisFilter.floats
+    kept = fresh = 0
+
+    def checked(f, X):
+        nonlocal kept, fresh
+        xs = original(f, X)
+        assert xs == X.tolist()
+        if xs is f._x_floats[1] or xs is f._xbar_floats[1]:
+            kept += 1
+        else:
+            fresh += 1
+        return xs
+    monkeypatch.setattr(AxisFilter, "floats", checked)
+    run = fly(Scenario())
+    assert run.touchdown["happened"]
+    assert kept > 4 * fresh > 0, (kept, fresh)

@@ -183,9 +183,9 @@ class _StateMemo:
 
     __slots__ = ("Xl", "Xo", "xl", "xo", "vel", "est", "wind_u", "ge", "ge_xi", "lever")
 
-    def __init__(self, Xl, Xo):
+    def __init__(self, Xl, Xo, xl: list, xo: list):
         self.Xl, self.Xo = Xl, Xo
-        self.xl, self.xo = Xl.tolist(), Xo.tolist()
+        self.xl, self.xo = xl, xo
         self.vel = self.est = self.wind_u = self.ge = self.ge_xi = self.lever = None
 
 
@@ -414,10 +414,11 @@ class Autopilot:
             for entry in memo:
                 if entry.Xl is Xl and entry.Xo is Xo:
                     return entry
-            entry = _StateMemo(Xl, Xo)
+            # (the filters' lists of the states they made: AxisFilter.floats)
+            entry = _StateMemo(Xl, Xo, self.lat.floats(Xl), self.lon.floats(Xo))
             memo.insert(0, entry)           # newest first: the law's calls are on the step's last state
             return entry
-        return _StateMemo(Xl, Xo)
+        return _StateMemo(Xl, Xo, Xl.tolist(), Xo.tolist())
 
     def _wind_u(self, entry: "_StateMemo") -> float:
         """Cw9[0] W: what the longitudinal wind states add to u' (_dot6), once per
@@ -578,7 +579,7 @@ class Autopilot:
     def _measurements(self, v: dict, ok: dict, h_est: float, xo: list):
         """Measurement vectors (lists of floats: the filters' products convert them for less than
         np.array costs) and validity masks (lists of bools) of both filters
-        (eqs 80-86); xo: the longitudinal prediction X^_k as Python floats (lon.X.tolist())."""
+        (eqs 80-86); xo: the longitudinal prediction X^_k as Python floats (lon.floats(lon.X))."""
         U0 = self.U0
         _, eta_lon, xi_lat, xi_lon = self.eta_pred
         use_el = not self.radar_mode
@@ -618,7 +619,7 @@ class Autopilot:
         yfx = (fxs - c.g_sin_g0) / U0 - (c.D_fx_u * xi_lon[0] + c.D_fx_a * xi_lon[1]) + c_u
         yfz = (fzs + c.g_cos_g0) / U0 - (c.D_fz_u * xi_lon[0] + c.D_fz_a * xi_lon[1]) + c_al
         # eq 86: airspeed with the estimated aerodynamic sideslip and angle of attack
-        xl = self.lat.X.tolist()
+        xl = self.lat.floats(self.lat.X)
         beta_a = c.beta_aero(xl, xi_lat[0])
         alpha_a = xo[2] + _dot6(self._cw9_a_row, xo[9:15]) + xi_lon[1]
         Vm = v["airspeed_meas"] / U0
@@ -699,7 +700,7 @@ class Autopilot:
                 return self.outputs()
             self.bad.pop("_init", None)
         U0, T = self.U0, self.T
-        xo_pred = self.lon.X.tolist()          # X^_k's as Python floats (float(X[i]), cheaper)
+        xo_pred = self.lon.floats(self.lon.X)  # X^_k's as Python floats (float(X[i]), cheaper)
         h_est = -xo_pred[5] * U0
         # gain set of the longitudinal filter (radar blend / switch)
         radar_ok = ok["radar_altitude"]
@@ -707,8 +708,12 @@ class Autopilot:
         self.gain_set = self._select_gain_set(h_est, radar_ok, el_ok)
         yl, ml, yo, mo = self._measurements(v, ok, h_est, xo_pred)
         self._warn_inputs(ok, self.lat.used["approach"], self.lon.used[self.gain_set])
-        Xl = self.lat.update(yl, ml, self.u_lat_prev, "approach")
-        Xo = self.lon.update(yo, mo, self.u_lon_prev, self.gain_set)
+        # the commands (arrays) as Python floats for the filters' products (AxisFilter: unpacking
+        # an array's numpy scalars costs more than its tolist)
+        ul, ul_prev, uo, uo_prev = self.u_lat.tolist(), self.u_lat_prev.tolist(), \
+            self.u_lon.tolist(), self.u_lon_prev.tolist()
+        Xl = self.lat.update(yl, ml, ul_prev, "approach")
+        Xo = self.lon.update(yo, mo, uo_prev, self.gain_set)
         lat_gate, lon_gate = self.lat.gate, self.lon.gate
         if lat_gate.events or lon_gate.events:      # (else neither has anything to report)
             self.warnings += lat_gate.report(self.t, v) + lon_gate.report(self.t, v)
@@ -727,13 +732,13 @@ class Autopilot:
         # when the master passes the outputs on at the end of the autopilot's step, over its
         # second half, the one before over its first half)
         hold = bool(self.params["outputs_at_step_end"])
-        Xl1 = self.lat.predict(self.u_lat, eta_lat, self.u_lat_prev if hold else None)
-        Xo1 = self.lon.predict(self.u_lon, eta_lon, self.u_lon_prev if hold else None)
+        Xl1 = self.lat.predict(ul, eta_lat, ul_prev if hold else None)
+        Xo1 = self.lon.predict(uo, eta_lon, uo_prev if hold else None)
         self.eta_pred = self._eta(Xl1, Xo1)
         # the state when the new command starts to act: s_k+1, or s_k+1 + T/2
         if hold:
-            XlA = self.lat.advance_half(Xl1, self.u_lat, self.eta_pred[0])
-            XoA = self.lon.advance_half(Xo1, self.u_lon, self.eta_pred[1])
+            XlA = self.lat.advance_half(Xl1, ul, self.eta_pred[0])
+            XoA = self.lon.advance_half(Xo1, uo, self.eta_pred[1])
             eta_next, self.eta_pred = self.eta_pred, self._eta(XlA, XoA)
             t_app = self.t + 1.5 * T
         else:

@@ -15,13 +15,37 @@ The products are `ndarray.dot`, not `@`: for a matrix and a vector both make the
 gemv call (the same bits), but `@` goes through the matmul ufunc's dispatch first, which
 costs 0.5 to 0.8 us more a call than these 6- to 35-column products themselves (measured
 on this machine, numpy 2.4; the autopilot's step makes about 20 of them).
+
+Each product's vector is packed from Python floats (struct, native doubles: the same bits) and
+read by np.frombuffer, not np.concatenate'd: 7.5 k instructions against 14.9 k for a 30-entry
+vector of a state array and two lists (callgrind, numpy 2.4). The filter keeps the float lists
+(tolist) of the last prediction and estimate it made, each with its array (`floats`): the
+product after it, the next step's update and the autopilot's state memo read them instead of
+converting the state again. That holds because nothing changes a filter state in place (the
+autopilot's memo relies on it too; tests/test_filter_fusion.py checks it along a landing).
 """
 
 from __future__ import annotations
 
+import struct
+
 import numpy as np
 
 from .innovation_gate import innovation_sd
+
+_frombuffer = np.frombuffer
+
+
+class _Packers(dict):
+    """n -> the pack function of n native doubles (struct.Struct, made on first use). A module
+    table, not the filter's attribute: the FMU state codec saves data, not functions."""
+
+    def __missing__(self, n: int):
+        pack = self[n] = struct.Struct(f"{n}d").pack
+        return pack
+
+
+_PACK = _Packers()
 
 
 class AxisFilter:
@@ -62,7 +86,12 @@ class AxisFilter:
         self._unused = {name: [i for i, u in enumerate(used) if not u] for name, used in self._used_lists.items()}
         self.X = np.zeros(n)       # X^_k: the prediction for the current sample
         self.Xbar = np.zeros(n)    # X-_k: the filtered estimate
-        self.nu = np.zeros(len(self.meas))
+        self._nu = [0.0] * m       # the last update's innovations (the property nu)
+        # (array, its tolist) of the last prediction and estimate made here (`floats`)
+        self._x_floats = self._xbar_floats = (None, None)
+        # the products' vector lengths: [X; u_prev; y], [X; u; eta], [X; u_early; u; eta]
+        k, e = self.Gamma.shape[1], self.Psi.shape[1]
+        self._n_update, self._n_step, self._n_held = n + k + m, n + k + e, n + 2 * k + e
         self.index = {s: i for i, s in enumerate(self.states)}
         self.gate = None           # an InnovationGate, set by its owner
 
@@ -73,6 +102,26 @@ class AxisFilter:
     @property
     def w(self) -> np.ndarray:
         return self.X[self.n_x:self.n_x + self.n_w]
+
+    @property
+    def nu(self) -> np.ndarray:
+        """The innovations of the last update (a copy)."""
+        return np.array(self._nu)
+
+    @nu.setter
+    def nu(self, value) -> None:
+        self._nu = np.asarray(value, float).tolist()
+
+    def floats(self, X: np.ndarray) -> list:
+        """X.tolist(), without a new conversion if X is the last prediction or estimate this
+        filter made (a state array is never changed in place)."""
+        a, xs = self._x_floats
+        if a is X:
+            return xs
+        a, xs = self._xbar_floats
+        if a is X:
+            return xs
+        return X.tolist()
 
     def innovation_sd(self) -> dict[str, np.ndarray]:
         """sqrt(S_ii) of the steady-state innovation of each gain set."""
@@ -88,19 +137,24 @@ class AxisFilter:
         used = self._used_lists[gain_set]
         if type(valid) is list and all(valid):
             # every channel valid (the usual step): nu and X- out of one product, X- kept
-            # unless the gate rejects a channel
+            # unless the gate rejects a channel; nu and X-'s floats from one tolist
             m = len(used)
-            r = self._update_matrix[gain_set].dot(np.concatenate((self.X, u_prev, y)))
-            nu = r[:m]
-            mask = used if self.gate is None else self.gate.screen(nu.tolist(), used, gain_set)
+            r = self._update_matrix[gain_set].dot(
+                _frombuffer(_PACK[self._n_update](*self.floats(self.X), *u_prev, *y)))
+            rl = r.tolist()
+            nu = rl[:m]
+            mask = used if self.gate is None else self.gate.screen(nu, used, gain_set)
             for i in self._unused[gain_set]:
                 nu[i] = 0.0
+            self._nu = nu
             if mask == used:
-                self.nu, self.Xbar = nu, r[m:]
-                return self.Xbar
+                self.Xbar = Xbar = r[m:]
+                self._xbar_floats = (Xbar, rl[m:])
+                return Xbar
             for i, k in enumerate(mask):        # (rejected by the gate: X + F nu below)
                 if not k:
                     nu[i] = 0.0
+            nu = np.array(nu)
         else:
             nu = y - self._meas_matrix.dot(np.concatenate((self.X, u_prev)))
             # the mask and the zeroing on Python lists: 6 to 10 channels, where numpy's per-call
@@ -114,20 +168,23 @@ class AxisFilter:
                             nu[i] = 0.0
             elif not all(mask):
                 nu = np.where(mask, nu, 0.0)
-        self.nu = nu
+            self._nu = nu.tolist()
         self.Xbar = self.X + self.gains[gain_set].dot(nu)
         return self.Xbar
 
     def predict(self, u: np.ndarray, eta, u_early: np.ndarray | None = None) -> np.ndarray:
-        """Time update (eqs 88-89) over one sample, eta (an array or a list of floats: the
-        product's concatenate takes either) held; the command u applied over the sample, or
-        u_early over its first half and u over the second."""
+        """Time update (eqs 88-89) over one sample, eta held (u, u_early and eta: arrays or lists
+        of floats); the command u applied over the sample, or u_early over its first half and u
+        over the second."""
+        xs = self.floats(self.Xbar)
         if u_early is None:
-            self.X = self._step_matrix.dot(np.concatenate((self.Xbar, u, eta)))
+            X = self._step_matrix.dot(_frombuffer(_PACK[self._n_step](*xs, *u, *eta)))
         else:
-            self.X = self._step_matrix_held.dot(np.concatenate((self.Xbar, u_early, u, eta)))
-        return self.X
+            X = self._step_matrix_held.dot(_frombuffer(_PACK[self._n_held](*xs, *u_early, *u, *eta)))
+        self.X = X
+        self._x_floats = (X, X.tolist())       # (the step's memo and the next update read them)
+        return X
 
     def advance_half(self, X: np.ndarray, u: np.ndarray, eta) -> np.ndarray:
         """The state half a sample after X with u and eta (as in predict) held."""
-        return self._half_matrix.dot(np.concatenate((X, u, eta)))
+        return self._half_matrix.dot(_frombuffer(_PACK[self._n_step](*self.floats(X), *u, *eta)))
