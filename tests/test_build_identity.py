@@ -209,21 +209,21 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
-    "autopilot": "05eedffeae4ad5de018a88ca228e00afd16c574d38260ee5309c53068a5a3346",
+    "autopilot": "dfbb277dc0be8498111b4cb64063d647180d818e69dc27bbe0f772e13ffb26f6",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.35203680102705,
-    "x_rwy": 397.52952294051,
-    "y_rwy": 0.078122095913391,
-    "sink_rate": 0.6685270297786348,
-    "theta": 0.10642773834972818,
-    "phi": 0.03346692294100579,
-    "psi": 0.007768680825433901,
-    "speed": 57.46601823165262,
+    "time": 110.36960472009306,
+    "x_rwy": 397.4254135759551,
+    "y_rwy": 0.07612085169283386,
+    "sink_rate": 0.6727698398363868,
+    "theta": 0.10660910605594157,
+    "phi": 0.033353220487197736,
+    "psi": 0.007755833985149527,
+    "speed": 57.443040784214475,
     "contact": 1.0,
 }
 
