@@ -67,3 +67,43 @@ def test_a_refused_input_while_stepping_is_an_error_naming_it(hosts):
     assert h.status("fmi2GetReal", _outputs(h, "Real")[:1], 1, [0.0]) == ERROR
     assert "failed earlier" in h.last()
 
+
+
+
+def _fly_three_steps(h) -> list:
+    """Three doSteps at a set airspeed; the wind's outputs after them."""
+    for k in range(3):
+        h.fmu.setReal([h.vr["airspeed_true"]], [70.0])
+        assert h.status("fmi2DoStep", k * 0.05, 0.05, 1) == OK, h.messages
+    return h.fmu.getReal(_outputs(h, "Real"))
+
+
+def test_a_layer_without_direct_calls_is_said_once_and_steps_through_pythonfmu(hosts, monkeypatch):
+    """A layer that refuses the direct calls' String (as another build's modules, loaded first
+    in the same process, do): the instance steps through pythonfmu's path with the same
+    values, and says so once, as a warning quoting the refusal; not again after fmi2Reset."""
+    from steepland.runtime.slave import DIRECT_VR
+
+    fast = hosts("wind")
+    direct = _fly_three_steps(fast)
+    assert not any("direct calls" in m for _, m in fast.messages), fast.messages
+
+    cls = sys.modules["steepland_wind_fmu.fmu"].WindFMU
+    own = cls.set_string
+
+    def without_direct(self, vrs, values):  # the layer before the direct calls: no DIRECT_VR
+        if len(vrs) == 1 and vrs[0] == DIRECT_VR:
+            return self.set_values(vrs, values)
+        return own(self, vrs, values)
+
+    monkeypatch.setattr(cls, "set_string", without_direct)
+    h = hosts("wind")
+    assert _fly_three_steps(h) == direct
+    said = [(st, m) for st, m in h.messages if "direct calls are not available" in m]
+    assert len(said) == 1 and said[0][0] == 1, h.messages          # fmi2Warning
+    assert "refused to hand them" in said[0][1] and "another build's modules" in said[0][1]
+    assert "them: steepland_wind (wind1): fmi2Set*: " in said[0][1], said   # the layer's refusal, quoted
+    h.fmu.reset()
+    h.start()
+    assert _fly_three_steps(h) == direct
+    assert sum("direct calls are not available" in m for _, m in h.messages) == 1, h.messages

@@ -202,6 +202,8 @@ typedef struct Shim {
     State state;
     fmi2Status logged;                /* worst status the inner logged during the current call */
     int probing;                      /* asking for the direct calls: the inner's messages are not the call's */
+    char probe_said[256];             /* the inner's first message while probing (why it refused) */
+    int direct_warned;                /* the fallback to pythonfmu's path was logged (once per instance) */
     int inner_broken;                 /* pythonfmu returned fmi2Fatal: its instance is half freed */
     char reason[512];                 /* the first error, repeated when later calls are refused */
     double start_time, next_time;     /* next_time NaN: unknown (a deserialised state) */
@@ -468,6 +470,7 @@ static void inner_logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Stat
     if (!s || !message) return;
     if (s->probing) {
         s->probing = 2; /* the layer refused: it has no direct calls */
+        if (!s->probe_said[0]) snprintf(s->probe_said, sizeof s->probe_said, "%s", message);
         return;
     }
     if (status > s->logged && status <= fmi2Fatal) s->logged = status;
@@ -597,23 +600,46 @@ static fmi2Status direct_raised(Shim *s, const char *call) {
     return fail(s, "%s: the FMU layer raised %s", call, err);
 }
 
+/* The instance keeps pythonfmu's path: the same results, only slower. Said once per instance
+ * (not again after fmi2Reset), as a warning: the host did not ask for it, and its speed
+ * figures are not this build's. */
+static void direct_unavailable(Shim *s, const char *why) {
+    if (s->direct_warned) return;
+    s->direct_warned = 1;
+    shim_log(s, fmi2Warning, "the shim's direct calls are not available (%s): this instance steps "
+             "through pythonfmu's slower path, with the same results", why);
+}
+
 /* Whether the direct calls of s's Python model object are at hand; asks the layer once. */
 static int direct_ready(Shim *s) {
     Direct *d = &s->direct;
     if (d->slave) return 1;
-    if (d->tried || !py_resolve()) return 0;
+    if (d->tried) return 0;
     d->tried = 1;
+    if (!py_resolve()) {
+        direct_unavailable(s, "the Python C API is not visible in this process");
+        return 0;
+    }
     fmi2ValueReference vr = STEEPLAND_DIRECT_VR;
     fmi2String none = "";
     fmi2FMUstate handed = NULL;
     /* A layer without direct calls (another build's modules, which pythonfmu's one interpreter
      * per process may run instead of this FMU's own) refuses the String with a logged error:
-     * the instance then simply keeps pythonfmu's path, and the message is not passed on. */
+     * that message is not the call's (it is kept for the warning), and the instance keeps
+     * pythonfmu's path. */
     s->probing = 1;
+    s->probe_said[0] = '\0';
     int asked = CALL(fmi2SetString, s->inner, &vr, (size_t)1, &none) == fmi2OK && s->probing == 1;
     if (asked && (CALL(fmi2GetFMUstate, s->inner, &handed) != fmi2OK || s->probing != 1)) handed = NULL;
     s->probing = 0;
-    if (!handed) return 0;
+    if (!handed) {
+        char why[400];
+        snprintf(why, sizeof why, "the Python layer %s: %s; another build's modules loaded first in "
+                 "this process?", asked ? "handed none" : "refused to hand them",
+                 s->probe_said[0] ? s->probe_said : "no message");
+        direct_unavailable(s, why);
+        return 0;
+    }
     int gil = py.gil_ensure();
     PyObject *calls = (PyObject *)handed;
     if (py.tuple_size(calls) == 4) {
@@ -626,6 +652,7 @@ static int direct_ready(Shim *s) {
     py.err_clear();
     py.decref(calls);
     py.gil_release(gil);
+    if (!d->slave) direct_unavailable(s, "the Python layer's answer is not its four direct calls");
     return d->slave != NULL;
 }
 
