@@ -314,13 +314,35 @@ def test_bad_chunk_is_refused(ssp, tmp_path):
         Campaign(write_campaign(tmp_path), ssp, tmp_path / "out").run(workers=1, progress=False, chunk=0)
 
 
+class _Deadline:
+    """Fails the test (TimeoutError in the main thread) if its block runs longer than `seconds`:
+    a campaign that hangs must fail its test, not stall the suite."""
+
+    def __init__(self, seconds: float):
+        self.seconds = seconds
+
+    def _expired(self, signum, frame):
+        raise TimeoutError(f"still running after {self.seconds:g} s")
+
+    def __enter__(self):
+        self._old = signal.signal(signal.SIGALRM, self._expired)
+        signal.setitimer(signal.ITIMER_REAL, self.seconds)
+
+    def __exit__(self, *exc):
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, self._old)
+
+
 @pytest.mark.parametrize("chunk", [None, 4])
 def test_worker_crash_marks_the_run_failed(ssp, tmp_path, monkeypatch, chunk):
     """With chunk 4 the crash takes down a chunk of four runs: its runs are flown again one per
-    task, and only the crashing one is recorded as failed."""
+    task, and only the crashing one is recorded as failed. Bounded twice: the campaign's own
+    stall timeout (it would raise naming the runs in flight), and the test's deadline."""
     path = write_campaign(tmp_path, runs=8)
     monkeypatch.setenv(runner.CRASH_ENV, "3")  # inherited by the LocalCluster's worker processes
-    stats = Campaign(path, ssp, tmp_path / "out").run(workers=2, progress=False, chunk=chunk)
+    with _Deadline(600.0):
+        stats = Campaign(path, ssp, tmp_path / "out").run(workers=2, progress=False, chunk=chunk,
+                                                          stall_timeout=240.0)
     t = read_runs(tmp_path / "out")
     assert stats["stored"] == 8 and t.column("run").to_pylist() == list(range(8))
     status, errors = t.column("status").to_pylist(), t.column("error").to_pylist()
@@ -328,6 +350,31 @@ def test_worker_crash_marks_the_run_failed(ssp, tmp_path, monkeypatch, chunk):
     assert status[3] == "failed" and "worker crashed" in errors[3], records
     speed = t.column("p.aircraft.airspeed0").to_pylist()
     assert all(status[i] == "ok" for i in range(8) if i != 3 and speed[i] != 200.0), records
+
+
+def test_a_hung_worker_stops_the_campaign_naming_its_runs(ssp, tmp_path, monkeypatch):
+    """Run 0 never returns on the only worker: after stall_timeout the campaign records both
+    runs in flight as failed on that worker (the scheduler sends a group this small to the
+    worker at once: run 1 waits behind run 0 there), stores them, and raises CampaignError
+    naming them instead of waiting for ever."""
+    path = write_campaign(tmp_path, runs=2)
+    monkeypatch.setenv(runner.HANG_ENV, "0")
+    t0 = time.monotonic()
+    with _Deadline(300.0), pytest.raises(CampaignError, match=r"within 5 s; runs 0, 1 recorded as failed"):
+        Campaign(path, ssp, tmp_path / "out").run(workers=1, progress=False, stall_timeout=5.0)
+    assert time.monotonic() - t0 < 290.0
+    t = read_runs(tmp_path / "out")
+    assert t.column("run").to_pylist() == [0, 1] and t.column("status").to_pylist() == ["failed"] * 2
+    for error in t.column("error").to_pylist():
+        assert error.startswith("no result within 5 s: its task was on worker tcp://"), error
+        assert error.endswith(", which did not return it (hung or lost)"), error
+
+
+def test_a_bad_stall_timeout_is_refused(ssp, tmp_path):
+    for bad in (0.0, -1.0, math.inf, math.nan, "60"):
+        with pytest.raises(CampaignError, match="stall_timeout"):
+            Campaign(write_campaign(tmp_path), ssp, tmp_path / "out").run(workers=1, progress=False,
+                                                                         stall_timeout=bad)
 
 
 def test_a_reused_master_flies_like_a_fresh_one(ssp, tmp_path):

@@ -23,6 +23,9 @@ def add_parser(sub) -> None:
     r.add_argument("--runs", type=whole(0), help="override the file's N (extends or shortens the campaign)")
     r.add_argument("--max-runs", type=whole(1), help="run at most this many of the missing runs now")
     r.add_argument("--retry-failed", action="store_true", help="run the stored failed runs again")
+    r.add_argument("--stall-timeout", type=whole(1), default=None, metavar="S",
+                   help="seconds without a finished Dask task before the runs in flight are recorded as "
+                        "failed and the campaign stops (default: runner.STALL_TIMEOUT, 600)")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.add_argument("--no-report", action="store_true", help="do not write the report afterwards")
     r.set_defaults(func=_cmd_run)
@@ -68,8 +71,9 @@ def _cmd_run(args) -> int:
         if args.runs is not None:
             spec.runs = args.runs
         campaign = Campaign(spec, args.ssp, args.out)
+        stall = {} if args.stall_timeout is None else {"stall_timeout": float(args.stall_timeout)}
         stats = campaign.run(workers=args.workers, scheduler=args.scheduler, max_runs=args.max_runs,
-                             retry_failed=args.retry_failed, progress=not args.no_progress)
+                             retry_failed=args.retry_failed, progress=not args.no_progress, **stall)
     except CampaignError as exc:
         print(f"steepland campaign: {exc}", file=sys.stderr)
         return 2

@@ -28,12 +28,17 @@ worker-saturation 1.0, so that a worker holds only the task it flies) and then r
 KilledWorker. A chunk of several runs that ends so is split into its runs, each
 submitted again as a task of its own, so that only the run that kills its worker is
 recorded as failed ("worker crashed: KilledWorker"). Either way the
-campaign goes on. Completed records are appended to Parquet (steepland.campaign.store)
+campaign goes on. No wait on Dask is unbounded: when no task has finished for
+`stall_timeout` seconds (a worker that died and was not restarted, a hung one, a result
+that cannot be fetched), every run in flight is recorded as failed with the reason (the
+worker the scheduler has it on, or that no worker took it) and the campaign stops with a
+CampaignError naming them, instead of waiting on a future that may never resolve. Completed records are appended to Parquet (steepland.campaign.store)
 every `flush_seconds`, so a stopped campaign resumes where it was.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import math
@@ -49,6 +54,7 @@ from . import spec as specmod
 from .spec import CampaignError, ResolvedCampaign, file_sha256
 from .store import TD_FIELDS, Store, schema
 
+_log = logging.getLogger(__name__)
 RECORD = [f"{TD_COMPONENT}.touchdown"] + [f"{TD_COMPONENT}.td_{k}" for k in TD_FIELDS]
 #: the diagnostics that feed a dashboard (a campaign's LocalCluster has none), made rare or
 #: off: the event loops' tick (20 ms by default, in every worker, nanny and the scheduler),
@@ -64,6 +70,11 @@ QUIET_DIAGNOSTICS = {"distributed.admin.tick.interval": "1s",
 #: the chunk that was flying, not one queued behind it; and QUIET_DIAGNOSTICS
 CLUSTER_CONFIG = {"distributed.scheduler.allowed-failures": 1,
                   "distributed.scheduler.worker-saturation": 1.0, **QUIET_DIAGNOSTICS}
+#: how long a LocalCluster waits for a crashed worker's restart to register before it closes
+#: that worker's nanny for good (distributed's default, 15 s, is shorter than a restart on a
+#: loaded machine: both workers were seen closed so, and the campaign then waited for ever;
+#: docs/campaigns.md, "No unbounded wait"). A campaign sets it to its stall_timeout.
+LOST_WORKER_TIMEOUT = "distributed.deploy.lost-worker-timeout"
 #: the most runs one Dask task flies (a full paper approach is about 0.6 s of CPU: a chunk
 #: of 8 is a progress update every few seconds per worker)
 MAX_CHUNK = 8
@@ -73,8 +84,17 @@ MAX_CHUNK = 8
 #: once seen lost with chunks of 3-4 was the shared machine's load (docs/campaigns.md,
 #: "Throughput")
 CHUNKS_PER_WORKER = 16
-#: test hook: comma-separated run indices whose worker process exits abruptly
+#: the longest the client waits for the next finished task (s) before it records the runs in
+#: flight as failed and stops: a chunk of MAX_CHUNK full approaches is about 5 s of CPU, ten
+#: times that on a machine loaded 10 deep, and a restarted worker is back within seconds
+STALL_TIMEOUT = 600.0
+#: test hooks: comma-separated run indices whose worker process exits abruptly (CRASH_ENV) or
+#: never returns (HANG_ENV)
+#: the longest the client waits to fetch the result of a task that has finished (s): a few
+#: records, a gather away; longer means the result was lost with its worker
+RESULT_TIMEOUT = 60.0
 CRASH_ENV = "STEEPLAND_CAMPAIGN_CRASH_RUNS"
+HANG_ENV = "STEEPLAND_CAMPAIGN_HANG_RUNS"
 
 # ---- worker side -------------------------------------------------------------------------
 
@@ -142,12 +162,18 @@ def _worker_name() -> str:
         return f"local pid {os.getpid()}"
 
 
+def _hooked(env: str, run: int) -> bool:
+    runs = os.environ.get(env, "")
+    return bool(runs) and str(run) in runs.split(",")
+
+
 def execute(task: dict, sha: str, fallback_ssp: str, reuse: bool = True) -> dict:
     """Fly one run; never raises for a model or master error (the record says failed)."""
     run = task["run"]
-    crash = os.environ.get(CRASH_ENV, "")
-    if crash and str(run) in crash.split(","):
+    if _hooked(CRASH_ENV, run):
         os._exit(70)  # simulate a worker crash (tests)
+    if _hooked(HANG_ENV, run):
+        threading.Event().wait()  # simulate a hung worker (tests)
     rec = {"run": run, "case": task["case"], "case_label": task["case_label"], "status": "ok", "error": None,
            "landed": False, "worker": _worker_name()}
     rec.update({f"td_{k}": math.nan for k in TD_FIELDS})
@@ -239,13 +265,19 @@ class Campaign:
     # ------------------------------------------------------------------------------------
     def run(self, workers: int | None = None, scheduler: str | None = None, client=None,
             max_runs: int | None = None, retry_failed: bool = False, progress: bool = True,
-            flush_seconds: float = 2.0, reuse: bool = True, chunk: int | None = None) -> dict:
+            flush_seconds: float = 2.0, reuse: bool = True, chunk: int | None = None,
+            stall_timeout: float = STALL_TIMEOUT) -> dict:
         """Run the campaign's missing runs (all of them, or at most `max_runs` this time).
 
         workers=0 runs in this process without Dask (debugging). chunk: runs per Dask task
-        (None: `chunk_size` of the runs to do and the workers); the records are the same."""
+        (None: `chunk_size` of the runs to do and the workers); the records are the same.
+        stall_timeout: the longest wait for the next finished Dask task (s); then the runs in
+        flight are recorded as failed and CampaignError names them."""
         if chunk is not None and (not isinstance(chunk, int) or chunk < 1):
             raise CampaignError(f"chunk = {chunk!r}: the runs per Dask task must be a whole number >= 1")
+        if not (isinstance(stall_timeout, (int, float)) and 0.0 < stall_timeout < math.inf):
+            raise CampaignError(f"stall_timeout = {stall_timeout!r}: the wait for a Dask result must be "
+                                "a finite number of seconds > 0")
         store = Store(self.out)
         store.open(self.identity())
         try:
@@ -284,7 +316,7 @@ class Campaign:
                         take(self.complete(task, execute(task, self.ssp_sha, str(self.ssp), reuse)))
                     close_masters()
                 else:
-                    self._run_dask(todo, take, workers, scheduler, client, reuse, chunk)
+                    self._run_dask(todo, take, workers, scheduler, client, reuse, chunk, stall_timeout)
             except KeyboardInterrupt:
                 stats["interrupted"] = True
             finally:
@@ -299,17 +331,22 @@ class Campaign:
         finally:
             store.close()
 
-    def _run_dask(self, todo, take, workers, scheduler, client, reuse, chunk) -> None:
+    def _run_dask(self, todo, take, workers, scheduler, client, reuse, chunk, stall_timeout) -> None:
+        import queue
+
         import dask
-        from distributed import Client, LocalCluster, as_completed
+        from distributed import Client, LocalCluster
         from distributed.scheduler import KilledWorker
 
         cluster = own_client = None
+        held = contextlib.ExitStack()
         if client is None:
             if scheduler:
                 client = own_client = Client(scheduler)
             else:
                 n = workers or os.cpu_count() or 1
+                # read by the LocalCluster whenever a worker leaves, so held while it lives
+                held.enter_context(dask.config.set({LOST_WORKER_TIMEOUT: f"{stall_timeout:g}s"}))
                 with dask.config.set(CLUSTER_CONFIG), warnings.catch_warnings():
                     warnings.simplefilter("ignore", UserWarning)  # "port 8787 in use" of its HTTP server
                     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
@@ -324,7 +361,8 @@ class Campaign:
             pending = deque(todo[i:i + size] for i in range(0, len(todo), size))
             chunks: dict[str, list[dict]] = {}
             futures: dict[str, object] = {}
-            ac = as_completed()
+            finished = queue.SimpleQueue()   # futures as they finish (the callback's thread puts them)
+            again: dict[int, int] = {}       # run -> how often it was flown again alone (_again)
             tag = self.ssp_sha[:8] + self.resolved.identity()[:8]
 
             def submit() -> None:
@@ -334,22 +372,38 @@ class Campaign:
                                     pure=False)
                 chunks[fut.key] = tasks
                 futures[fut.key] = fut
-                ac.add(fut)
+                fut.add_done_callback(finished.put)
 
             for _ in range(min(window, len(pending))):
                 submit()
             try:
-                for fut in ac:
-                    tasks = chunks.pop(fut.key)
-                    futures.pop(fut.key, None)
+                while futures:
+                    # bounded: a future whose worker died and was not restarted may never
+                    # resolve (_stalled)
                     try:
-                        recs = fut.result()
+                        fut = finished.get(timeout=stall_timeout)
+                    except queue.Empty:
+                        fut = None
+                    if fut is None:
+                        self._stalled(client, futures, chunks, take, stall_timeout, len(pending))
+                    tasks = chunks[fut.key]
+                    try:
+                        recs = fut.result(timeout=min(RESULT_TIMEOUT, stall_timeout))
+                    except TimeoutError:
+                        # finished, but its result is gone with its worker: the scheduler then
+                        # computes the task again, which was seen to wait for ever under load
+                        # (docs/campaigns.md, "Failures"); flown again as new tasks instead
+                        recs = self._again(tasks, again, "its result was lost with its worker")
                     except Exception as exc:  # noqa: BLE001
-                        reason = (f"worker crashed: KilledWorker: {exc}" if isinstance(exc, KilledWorker)
-                                  else f"{type(exc).__name__}: {exc}")
-                        recs = [_failed(tasks[0], reason)] if len(tasks) == 1 else None
+                        if isinstance(exc, KilledWorker):
+                            # under load the scheduler also counts a run queued on the worker, or
+                            # computed again after it, against a crash: one more try as a new task
+                            recs = self._again(tasks, again, f"worker crashed: KilledWorker: {exc}")
+                        else:
+                            recs = [_failed(tasks[0], f"{type(exc).__name__}: {exc}")] if len(tasks) == 1 else None
+                    del chunks[fut.key], futures[fut.key]
                     fut.release()
-                    if recs is None:   # a chunk lost as a whole: its runs again, one per task
+                    if recs is None:   # a chunk or a result lost: its runs again, one per task
                         pending.extendleft([t["run"]] for t in reversed(tasks))
                     else:
                         for task, rec in zip(tasks, recs):
@@ -357,7 +411,8 @@ class Campaign:
                     while pending and len(futures) < window:
                         submit()
             except BaseException:
-                client.cancel(list(futures.values()))
+                if futures:
+                    client.cancel(list(futures.values()))
                 raise
             if scheduler and cluster is None:
                 try:  # leave an existing cluster as it was (a client handed in keeps it: the next campaign)
@@ -369,6 +424,52 @@ class Campaign:
                 own_client.close()
             if cluster is not None:
                 cluster.close()
+            held.close()
+
+    def _again(self, tasks: list[dict], again: dict, reason: str) -> list[dict] | None:
+        """A task lost (its worker died, or its result with it): None to fly its runs again,
+        one per task; a run lost again after it was flown again alone is recorded as failed."""
+        if len(tasks) > 1:
+            return None
+        run = tasks[0]["run"]
+        again[run] = again.get(run, 0) + 1
+        if again[run] > 1:
+            return [_failed(tasks[0], reason)]
+        _log.warning("%s: run %d lost (%s): flown again", self.spec.name, run, reason[:80])
+        return None
+
+    def _stalled(self, client, futures, chunks, take, stall_timeout, not_submitted) -> None:
+        """No task finished for stall_timeout seconds: record every run in flight as failed,
+        with where the scheduler has its task, drop the futures and raise CampaignError."""
+        ask = min(30.0, stall_timeout)
+        try:   # bounded too: the scheduler itself may be what is stuck
+            processing = client.sync(client.scheduler.processing, callback_timeout=ask)
+        except Exception:  # noqa: BLE001
+            processing = None
+        on = {key: worker for worker, keys in (processing or {}).items() for key in keys}
+        failed = []
+        for key, tasks in chunks.items():
+            if key in on:
+                where = f"its task was on worker {on[key]}, which did not return it (hung or lost)"
+            elif processing is None:
+                where = f"the scheduler did not say where its task was within {ask:g} s"
+            else:
+                where = f"no worker took its task ({len(processing)} Dask workers connected)"
+            runs = [t["run"] for t in tasks]
+            chunk = f" (one task with runs {runs[0]}-{runs[-1]})" if len(runs) > 1 else ""
+            for task in tasks:
+                take(self.complete(task, _failed(task, f"no result within {stall_timeout:g} s{chunk}: {where}")))
+            failed += runs
+        for fut in futures.values():
+            fut.release()
+        futures.clear()
+        chunks.clear()
+        failed.sort()
+        shown = ", ".join(map(str, failed[:20])) + (", ..." if len(failed) > 20 else "")
+        raise CampaignError(
+            f"{self.spec.name}: no Dask task finished within {stall_timeout:g} s; runs {shown} recorded as "
+            f"failed with the reason, {not_submitted} runs not submitted. The records are stored in "
+            f"{self.out}: run the campaign again to resume (--retry-failed flies the failed runs again)")
 
 
 def run_campaign(campaign, ssp, out=None, **kwargs) -> dict:
