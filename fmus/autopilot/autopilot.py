@@ -178,15 +178,15 @@ class _StateMemo:
     as lists of Python floats (tolist is one C call; numpy scalars read one by one cost more
     than the arithmetic on them), and, once computed, its velocity / U0 (from _eta), its
     estimates (_estimates), the wind states' u' (_wind_u), and the ground-effect forcing
-    (_eta) with the steady-wind xi it was computed with, and the throttle lever
-    (_throttle_lever)."""
+    (_eta) with the steady-wind xi it was computed with, the throttle lever
+    (_throttle_lever) and, from the flare on, the gear height (_vertical_path, for outputs)."""
 
-    __slots__ = ("Xl", "Xo", "xl", "xo", "vel", "est", "wind_u", "ge", "ge_xi", "lever")
+    __slots__ = ("Xl", "Xo", "xl", "xo", "vel", "est", "wind_u", "ge", "ge_xi", "lever", "gear")
 
     def __init__(self, Xl, Xo):
         self.Xl, self.Xo = Xl, Xo
         self.xl, self.xo = Xl.tolist(), Xo.tolist()
-        self.vel = self.est = self.wind_u = self.ge = self.ge_xi = self.lever = None
+        self.vel = self.est = self.wind_u = self.ge = self.ge_xi = self.lever = self.gear = None
 
 
 class Autopilot:
@@ -480,9 +480,12 @@ class Autopilot:
         if {*map(type, values)} != _JUST_FLOAT or not all(map(operator.le, _READ_LOWS, values)) or \
                 not all(map(operator.le, values, _READ_HIGHS)) or not all(flags):
             return self._read_each(m)
-        vals = dict(zip(MEAS_NAMES, values))
-        self.last_valid.update(vals)
-        return vals, _ALL_GOOD
+        # the last valid values (their keys MEAS_NAMES', in that order) updated in place, and
+        # the step's values a copy of them: one C loop of stores and a copy instead of a new
+        # dict built from pairs and merged
+        last_valid = self.last_valid
+        last_valid.update(zip(MEAS_NAMES, values))
+        return last_valid.copy(), _ALL_GOOD
 
     def _read_each(self, m) -> tuple[dict, dict]:
         """_read, input by input, with the reason of each bad one."""
@@ -1047,8 +1050,9 @@ class Autopilot:
     def _lateral_path(self, t: float, Xl, Xo) -> tuple[list, list]:
         """The desired lateral state z and its rate zdot (lists of floats; the law takes zeta =
         zdot - A z from them, _fused_law)."""
-        e = self._estimates(Xl, Xo)
-        wx, wy = self._winds(Xl, Xo)
+        entry = self._state_memo(Xl, Xo)            # (one look-up for the estimates and the winds)
+        e = entry.est or self._estimates(Xl, Xo)
+        wx, wy = entry.xo[self._i_wx], entry.xl[self._i_wy]     # (_winds)
         if self.lat_mode == gd.LAT_ARMED:
             # heading hold: wings level at the held heading; neither the lateral position
             # nor the sideslip is a goal yet (their desired values move with the estimates,
@@ -1056,7 +1060,7 @@ class Autopilot:
             # sideslip goal would need is still converging (up to 10 m/s off in a 25 kt
             # head wind, and the aileron then went to its stop); zeta's rows 2 and 5 are the
             # law's (_lateral_law)
-            xl = self._state_memo(Xl, Xo).xl
+            xl = entry.xl
             z = [0.0, self.psi_hold, xl[2], 0.0, 0.0, xl[5], 0.0]
             zdot = [0.0] * 7
         elif self.lat_mode != gd.LAT_DECRAB and math.isfinite(self.loc_tau):
@@ -1082,12 +1086,15 @@ class Autopilot:
     def _vertical_path(self, t: float, Xl, Xo):
         """Desired path of the 3D longitudinal law: (z, zdot) of eqs 114-121 (lists of floats;
         the law takes zeta = zdot - Az z from them, _fused_law)."""
-        e = self._estimates(Xl, Xo)
+        entry = self._state_memo(Xl, Xo)
+        e = entry.est or self._estimates(Xl, Xo)
         U0 = self.U0
         x, xdot = e["x"], e["vx"]
         vm = self.vert_mode
         q_d = 0.0
-        gear = self._gear_height(e) if vm >= gd.VERT_FLARE else math.nan   # (the final loop's and the flare's)
+        gear = math.nan
+        if vm >= gd.VERT_FLARE:      # (the final loop's and the flare's; outputs' too, at this state)
+            gear = entry.gear = self._gear_height(e)
         if vm == gd.VERT_ALT_HOLD:
             h_d, hdot_d, gam = self.h_hold, 0.0, 0.0
         elif vm in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK):
@@ -1121,7 +1128,6 @@ class Autopilot:
         z5 = (-h_d + self.tan_g0 * x) / U0
         z5dot = (-hdot_d + self.tan_g0 * xdot) / U0                         # eq 121
         _, _, _, xi_lon = self.eta_pred
-        entry = self._state_memo(Xl, Xo)
         z2 = self.du_app - (self._wind_u(entry) + xi_lon[0])   # eq 115 at V_app
         if retard:
             z2 = self.flare_ctl.speed_reference(z2, e["u"], U0)
@@ -1180,7 +1186,8 @@ class Autopilot:
         for i in range(4):
             eta[i] = E0[i] * xi_u + E1[i] * xi_a
         eta = self.kin.eta3d(eta)
-        xo = self._state_memo(Xl, Xo).xo
+        entry = self._state_memo(Xl, Xo)
+        xo = entry.xo
         x3 = self._x3d(xo)
         # the law about this mass's trim (sec. 8.6): the design problem, its state and path
         # less the trim (the h_gs row has no u', delta_T or delta_th term, so its eta is the
@@ -1191,7 +1198,7 @@ class Autopilot:
         if self.vert_mode >= gd.VERT_FLARE:
             u = u + self.flare_ctl.gust_command(self.dHw_lon, Xo[9:15], self._flare_ground_effect(Xl, Xo))
             u[0] += self.long_elevator
-            u[2] = self.flare_ctl.throttle_rate(float(u[2]), self._throttle_lever(Xl, Xo) - self.ac["throttle_min"])
+            u[2] = self.flare_ctl.throttle_rate(float(u[2]), self._throttle_lever(entry) - self.ac["throttle_min"])
         return u
 
     def _flare_ground_effect(self, Xl, Xo) -> np.ndarray | None:
@@ -1210,10 +1217,9 @@ class Autopilot:
             W[self._i_w1_rel] = self.ge_law * ge[1] / self._dcw_al_w1
         return W
 
-    def _throttle_lever(self, Xl, Xo) -> float:
+    def _throttle_lever(self, entry: "_StateMemo") -> float:
         """The throttle lever position of the state (throttle_design + its throttle state),
         once per state a step: the flare's throttle law and _limit both read it."""
-        entry = self._state_memo(Xl, Xo)
         if entry.lever is None:
             entry.lever = self._limits[9] + entry.xo[7]
         return entry.lever
@@ -1233,7 +1239,7 @@ class Autopilot:
         ele = min(max(ele, ele_min), ele_max)
         ds = stab_0 + entry.xo[8]                       # (the stabilizer state)
         stab = _rate_within(stab, stab_rate, stab_min - ds, stab_max - ds, T)
-        th = self._throttle_lever(Xl, Xo)
+        th = self._throttle_lever(entry)
         thr = _rate_within(thr, thr_rate, thr_min - th, thr_max - th, T)
         return np.array([ail, rud]), np.array([ele, stab, thr])
 
@@ -1269,7 +1275,7 @@ class Autopilot:
             Xl, Xo = self.lat.X, self.lon.X
             _, _, xi_l, xi_o = self._eta(Xl, Xo)
         entry = self._state_memo(Xl, Xo)
-        e = self._estimates(Xl, Xo)
+        e = entry.est or self._estimates(Xl, Xo)
         # the states as Python floats, read by index (tolist is one C call; reading numpy
         # scalars one by one cost more than the arithmetic): the same values as float(X[i])
         xl, xo = entry.xl, entry.xo
@@ -1291,7 +1297,7 @@ class Autopilot:
         o["x_est"] = e["x"]
         o["y_est"] = e["y"]
         o["height_est"] = e["h"]
-        o["height_main_gear_est"] = self._gear_height(e)
+        o["height_main_gear_est"] = entry.gear if entry.gear is not None else self._gear_height(e)
         o["vx_est"] = e["vx"]
         o["vy_est"] = e["vy"]
         o["vz_est"] = e["vz"]
