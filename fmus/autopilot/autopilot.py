@@ -1047,10 +1047,10 @@ class Autopilot:
         phi = min(max(k_phi * b, -lim), lim)
         return [phi, psi, beta, 0.0, 0.0, 0.0, k_dR * b]
 
-    def _lateral_path(self, t: float, Xl, Xo) -> tuple[list, list]:
+    def _lateral_path(self, t: float, Xl, Xo, entry: "_StateMemo") -> tuple[list, list]:
         """The desired lateral state z and its rate zdot (lists of floats; the law takes zeta =
-        zdot - A z from them, _fused_law)."""
-        entry = self._state_memo(Xl, Xo)            # (one look-up for the estimates and the winds)
+        zdot - A z from them, _fused_law), at the state (Xl, Xo) whose memo entry is `entry`
+        (the law's one look-up: estimates, winds and state lists)."""
         e = entry.est or self._estimates(Xl, Xo)
         wx, wy = entry.xo[self._i_wx], entry.xl[self._i_wy]     # (_winds)
         if self.lat_mode == gd.LAT_ARMED:
@@ -1083,10 +1083,10 @@ class Autopilot:
         self.z_lat = z
         return z, zdot
 
-    def _vertical_path(self, t: float, Xl, Xo):
+    def _vertical_path(self, t: float, Xl, Xo, entry: "_StateMemo"):
         """Desired path of the 3D longitudinal law: (z, zdot) of eqs 114-121 (lists of floats;
-        the law takes zeta = zdot - Az z from them, _fused_law)."""
-        entry = self._state_memo(Xl, Xo)
+        the law takes zeta = zdot - Az z from them, _fused_law), at the state (Xl, Xo) whose
+        memo entry is `entry`."""
         e = entry.est or self._estimates(Xl, Xo)
         U0 = self.U0
         x, xdot = e["x"], e["vx"]
@@ -1142,7 +1142,8 @@ class Autopilot:
         return z, zdot                                                      # (eq 120 for row 5)
 
     def _lateral_law(self, t, Xl, Xo) -> np.ndarray:
-        z, zdot = self._lateral_path(t, Xl, Xo)
+        entry = self._state_memo(Xl, Xo)
+        z, zdot = self._lateral_path(t, Xl, Xo, entry)
         # the law's eta (eq 109's zeta - eta): the paper's terms only, the position row's
         # kinematics and the steady-wind projection D xi. The exact Euler-rate, gravity and
         # second-order force terms of the phi, psi and beta rows (eq 93's extension, kept in
@@ -1159,7 +1160,7 @@ class Autopilot:
         # estimate that is still converging: a 24 kt head wind read as 53 kt at 15 s) are not
         # fed forward either (zeta - eta = 0 there: "lat_hold"); fed forward, they put the
         # aileron at its stop and rolled the aircraft 23 deg off the held heading
-        xl = self._state_memo(Xl, Xo).xl
+        xl = entry.xl
         mode = self.lat_mode
         axis = "lat_hold" if mode == gd.LAT_ARMED else self._lat_decrab if mode == gd.LAT_DECRAB else "lat"
         return self._feedback(axis, xl[:7], xl[7:13], z, zdot, eta)
@@ -1172,7 +1173,8 @@ class Autopilot:
         return self._law_fused[axis].dot(_floats([*x, *W, *z, *zdot, *eta, 1.0]))
 
     def _longitudinal_law(self, t, Xl, Xo) -> np.ndarray:
-        z, zdot = self._vertical_path(t, Xl, Xo)
+        entry = self._state_memo(Xl, Xo)
+        z, zdot = self._vertical_path(t, Xl, Xo, entry)
         # the law's eta: the paper's terms only, as in the lateral law (eq 109 with eqs 30-33,
         # 56): the position rows' kinematics and the steady-wind projection D xi. The exact
         # Euler-rate, gravity and second-order force terms of the theta, u, alpha and q rows
@@ -1186,7 +1188,6 @@ class Autopilot:
         for i in range(4):
             eta[i] = E0[i] * xi_u + E1[i] * xi_a
         eta = self.kin.eta3d(eta)
-        entry = self._state_memo(Xl, Xo)
         xo = entry.xo
         x3 = self._x3d(xo)
         # the law about this mass's trim (sec. 8.6): the design problem, its state and path
