@@ -133,31 +133,94 @@ class InnovationGate:
         #: `report` turns into warnings (and empties)
         self.events: list[tuple[str, int, float]] = []
         self._logged: set[int] = set()
+        #: (mask, its channels) if the next `screen` with that very mask object may take the
+        #: steady case (set by the full loop), else None
+        self._steady: tuple | None = None
+        #: steady screens since the last full loop: each adds 1 to in_use and tested of the
+        #: steady channels, added to the lists only when the full loop runs (_settle)
+        self._pending = 0
 
     # the statistics as numpy arrays, for tools and tests (copies: the gate's own are lists)
-    in_use = property(lambda self: np.array(self._in_use, dtype=int))
+    in_use = property(lambda self: np.array(self._with_pending(self._in_use), dtype=int))
     streak = property(lambda self: np.array(self._streak, dtype=int))
     reopened = property(lambda self: np.array(self._reopened, dtype=bool))
     rejected = property(lambda self: np.array(self._rejected, dtype=int))
     z = property(lambda self: np.array(self._z))
     mean_z = property(lambda self: np.array(self._mean_z))
-    tested = property(lambda self: np.array(self._tested, dtype=int))
+    tested = property(lambda self: np.array(self._with_pending(self._tested), dtype=int))
     z_max = property(lambda self: np.array(self._z_max))
     z_scaled_max = property(lambda self: np.array(self._z_scaled_max))
+
+    def _with_pending(self, counts: list) -> list:
+        """in_use or tested with the pending counts of the steady screens (see _settle)."""
+        out = list(counts)
+        if self._pending:
+            for i in self._steady[1]:
+                out[i] += self._pending
+        return out
+
+    def _settle(self, done=()) -> None:
+        """Adds the steady screens' pending counts to in_use and tested, and 1 for the
+        channels `done` of a steady screen handed over to the full loop."""
+        in_use, tested, k = self._in_use, self._tested, self._pending
+        for i in self._steady[1]:
+            in_use[i] += k
+            tested[i] += k
+        for i in done:
+            in_use[i] += 1
+            tested[i] += 1
+        self._pending = 0
 
     def screen(self, nu, mask, gain_set: str) -> list:
         """The accepted channels (a list of bools) among those of `mask` (a sequence of
         bools), given the innovations nu (a sequence of floats, one per channel)."""
         sd = self._sd[gain_set]
+        n = len(mask)
+        z_all = [math.nan] * n
+        width_all = [math.nan] * n
+        self._z = z_all
+        self.width = width_all
+        steady = self._steady
+        if steady is None or mask is not steady[0]:
+            if self._pending:
+                self._settle()
+            return self._screen_from(0, nu, mask, sd, z_all, width_all)
+        # The steady case (the same mask object as the last screen, every channel of it past
+        # its warm-up, none in a rejection run or re-opened; those outside it were reset by
+        # that screen): only what changes when a channel is accepted. The first channel
+        # outside its gate hands over to the full loop, nothing of it changed yet.
+        z_max, z_scaled_max, mean_z = self._z_max, self._z_scaled_max, self._mean_z
+        limit, mean_normal, weight, clip = self.limit, _MEAN_ABS_NORMAL, SCALE_WEIGHT, SCALE_CLIP
+        channels = steady[1]
+        for i in channels:
+            z_all[i] = zi = abs(nu[i]) / sd[i]
+            mz = mean_z[i]
+            m = mz / mean_normal
+            scale = m if m > 1.0 else 1.0
+            width_all[i] = width = limit * scale
+            if zi > width:
+                self._settle(channels[:channels.index(i)])
+                return self._screen_from(i, nu, mask, sd, z_all, width_all)
+            if zi > z_max[i]:
+                z_max[i] = zi
+            zs = zi / scale
+            if zs > z_scaled_max[i]:
+                z_scaled_max[i] = zs
+            mean_z[i] = mz + weight * ((zi if zi < clip else clip) - mz)
+        self._pending += 1
+        return mask
+
+    def _screen_from(self, start: int, nu, mask, sd: list, z_all: list, width_all: list) -> list:
+        """`screen`'s full loop from channel `start` on (the channels before it are done):
+        the mask's copy, cleared where a channel is rejected. Records whether the next
+        screen with this very mask may take the steady case."""
+        keep = list(mask)
         in_use, streak, reopened, mean_z = self._in_use, self._streak, self._reopened, self._mean_z
         tested, z_max, z_scaled_max = self._tested, self._z_max, self._z_scaled_max
         limit, warmup, enabled, max_rejections = self.limit, self.warmup, self.enabled, self.max_rejections
-        keep = list(mask)
-        n = len(keep)
-        z_all = [math.nan] * n
-        width_all = [math.nan] * n
         mean_normal, widening, weight, clip = _MEAN_ABS_NORMAL, WARMUP_WIDENING, SCALE_WEIGHT, SCALE_CLIP
-        for i in range(n):
+        steady = True
+        for i in range(start, len(keep)):
             if not keep[i]:
                 in_use[i] = 0
                 mean_z[i] = mean_normal
@@ -172,6 +235,8 @@ class InnovationGate:
             if used <= warmup:
                 scale *= widening                 # (past the warm-up the factor was 1.0: x * 1.0 = x)
                 width_all[i] = width = limit * scale
+                if used < warmup:
+                    steady = False
             else:
                 width_all[i] = width = limit * scale
                 tested[i] += 1
@@ -186,20 +251,22 @@ class InnovationGate:
                 if reopened[i]:
                     reopened[i] = False
             elif reopened[i]:
-                pass
+                steady = False
             elif streak[i] >= max_rejections:
                 streak[i] = 0
                 reopened[i] = True
+                steady = False
                 self.events.append(("reaccepted", i, zi))
             else:
                 streak[i] += 1
                 self._rejected[i] += 1
                 keep[i] = False
+                steady = False
                 self.events.append(("rejected", i, zi))
                 continue
             mean_z[i] = mz + weight * ((zi if zi < clip else clip) - mz)
-        self._z = z_all
-        self.width = width_all
+        # (a hand-over from the steady case continues it: its first channels were steady)
+        self._steady = (mask, tuple(i for i, k in enumerate(keep) if k)) if steady else None
         return keep
 
     def report(self, t: float, values: dict) -> list[str]:
