@@ -194,7 +194,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "0d60cdb7ed7d6bf91d20fa36663bbfbcade2ea48303e1e059806ffb5e417838c",
-    "autopilot": "c8c281cceb4d4e66537331eab9125809d881ab5f92c45a00cf5177de90f9a750",
+    "autopilot": "f1908efefe088c8ed65fe6a7a0f6a248699ba7ad89c7f034085a925a97fd85e2",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
