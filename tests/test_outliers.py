@@ -213,3 +213,38 @@ def test_a_landing_with_1_percent_outliers_stays_in_the_box(gate):
     gates = (r.autopilot.lat.gate, r.autopilot.lon.gate)
     assert sum(int(g.rejected.sum()) for g in gates) > 20
     assert any("innovation gate" in w for w in r.warnings)
+
+
+def test_the_gates_steady_case_is_its_full_loop():
+    """screen's short loop for the usual step (same mask object, no channel warming up,
+    rejected in a row or re-opened) against a gate that always runs the full loop: the same
+    accepted channels, events and statistics at every sample, through spikes, a run that
+    re-opens a channel, a channel switched off and on, and a second mask."""
+    from steepland_autopilot.innovation_gate import InnovationGate
+    meas = ("a", "b", "c", "d")
+    sd = {"s": np.array([1.0, 2.0, math.nan, 0.5]), "t": np.array([1.5, 0.7, 3.0, 0.9])}
+    gates = [InnovationGate("test", meas, {m: (m,) for m in meas}, sd, warmup=20) for _ in range(2)]
+    used_s, used_t = [True, True, False, True], [True, True, True, True]
+    rng = np.random.default_rng(7)
+    steady_screens = 0
+    for k in range(600):
+        nu = (rng.standard_normal(4) * [1.0, 2.0, 1.0, 0.5] * (3.0 if 300 <= k < 350 else 1.0)).tolist()
+        if k % 41 == 17:
+            nu[k % 4] += 80.0                    # a spike the gate rejects
+        if 200 <= k < 215:
+            nu[1] += 100.0                       # a run: rejected 10 times, then re-opened
+        mask, name = (used_t, "t") if 400 <= k < 450 else (used_s, "s")
+        if 500 <= k < 505:
+            mask = [True, False, False, True]    # a channel off for a while (a new list each time)
+        steady_screens += gates[0]._steady is not None and mask is gates[0]._steady[0]
+        gates[1]._steady = None                  # (the reference: the full loop every time)
+        kept = [g.screen(nu, mask, name) for g in gates]
+        assert kept[0] == kept[1], k
+        for attr in ("events", "_z", "width"):
+            assert repr(getattr(gates[0], attr)) == repr(getattr(gates[1], attr)), (k, attr)
+        for attr in ("in_use", "streak", "reopened", "rejected", "mean_z", "tested", "z_max", "z_scaled_max"):
+            assert getattr(gates[0], attr).tolist() == getattr(gates[1], attr).tolist(), (k, attr)
+        for g in gates:
+            g.events = []
+    assert steady_screens > 400
+    assert gates[0].rejected.tolist() == gates[1].rejected.tolist() and gates[0].rejected[1] >= 10
