@@ -8,7 +8,9 @@ fmus/autopilot and, with ``--baseline REV``, the one at git revision REV, as
 benchmarks/autopilot_step.py loads it), replaying the inputs into one `Autopilot` core 0 and 2
 times; the difference of the two runs' totals over the replayed steps is the cost of a step.
 The landing is flown outside valgrind: under it (valgrind 3.19 here) the closed loop went to
-NaN. About a minute a run; nothing is asserted.
+NaN. The children run with one OpenBLAS/OpenMP thread, PYTHONHASHSEED=0 and, where it exists,
+``setarch -R`` (benchmarks/callgrind_run.py says why): without them the same tree counted up to
+1.4 k instructions a step apart. About a minute a run; nothing is asserted.
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+from callgrind_run import counted_command
 
 REPLAYS = 2
 
@@ -62,9 +66,9 @@ def counted(rev: str, replays: int, recorded: Path) -> tuple[int, int]:
     """(instructions of the whole run, autopilot steps per replay)."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "callgrind.out"
-        r = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", sys.executable,
-                            __file__, "--child", rev, str(replays), str(recorded)],
-                           capture_output=True, text=True)
+        cmd, env = counted_command(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
+                                    sys.executable, __file__, "--child", rev, str(replays), str(recorded)])
+        r = subprocess.run(cmd, capture_output=True, text=True, env=env)
         if r.returncode != 0:
             raise SystemExit(f"valgrind run of {rev} failed:\n{r.stderr[-2000:]}")
         total = int(re.search(r"^summary: (\d+)", out.read_text(), re.M).group(1))

@@ -18,7 +18,8 @@ initialization) differ a little in their counts, which the difference spreads ov
 steps: the "other FMI calls" row (0 if the setups cost the same) shows the size of that
 error, a few thousand instructions per step with the default 200 steps, ten times more
 with 40. Each valgrind run takes one to several minutes; the runs go in parallel. Instructions are not time (cache misses, branches), but
-the same work gives the same count. The split needs pythonfmu's fmi2 functions: a system
+the same work gives the same count; the children run with one OpenBLAS/OpenMP thread,
+PYTHONHASHSEED=0 and, where it exists, `setarch -R` so that it does (benchmarks/callgrind_run.py). The split needs pythonfmu's fmi2 functions: a system
 whose shim calls the layer directly while stepping (docs/fmu-layer.md, "Direct calls while
 stepping") counts its steps' FMU calls in the last row but one, and only the whole step
 compares across the two; benchmarks/step_costs.py splits a step by time. This is a
@@ -34,6 +35,8 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+from callgrind_run import counted_command
 
 STEPS_PER_S = 20
 _CHILD = """
@@ -110,9 +113,10 @@ def main() -> None:
         for name, (package, ssp) in masters.items():
             for stop in (args.short, args.long):
                 out = Path(tmp) / f"cg.{len(jobs)}"
-                cmd = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", sys.executable, str(script),
-                       package, str(stop), args.record, ssp]
-                jobs[(name, stop)] = (subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL), out)
+                cmd, env = counted_command(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
+                                            sys.executable, str(script), package, str(stop), args.record, ssp])
+                jobs[(name, stop)] = (subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                                       env=env), out)
         for (name, stop), (proc, _) in jobs.items():
             if proc.wait() != 0:
                 raise SystemExit(f"valgrind run of {name}, {stop} s failed with status {proc.returncode}")
