@@ -194,7 +194,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "0d60cdb7ed7d6bf91d20fa36663bbfbcade2ea48303e1e059806ffb5e417838c",
-    "autopilot": "3d04fbed69604b4dd4f7795a2109759db251be829cc90fa5d8e96033cf5ef8fd",
+    "autopilot": "c453d91e4bc735c9da842275dbece0e726bf81748e1a2c2ae36a49ce94b5bc35",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

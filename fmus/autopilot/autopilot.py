@@ -748,23 +748,24 @@ class Autopilot:
         # the command, from the prediction (eq 109), as Python floats (the products with
         # k_qbar are numpy's element-wise ones, the same IEEE multiplications)
         k = self.k_qbar
+        entry = self._state_memo(XlA, XoA)  # (the laws', the limits' and the outputs' state: one look-up)
         u_lat_next = [0.0, 0.0]
         u_lon_next = [0.0, 0.0, 0.0]
         if self.lat_mode != gd.LAT_ARMED or math.isfinite(self.psi_hold):
-            ail, rud = self._lateral_law(t_app, XlA, XoA).tolist()
+            ail, rud = self._lateral_law(t_app, XlA, XoA, entry).tolist()
             u_lat_next = [ail * k, rud * k]
         if self.vert_mode != gd.VERT_ARMED:
-            ele, stab, thr = self._longitudinal_law(t_app, XlA, XoA).tolist()
+            ele, stab, thr = self._longitudinal_law(t_app, XlA, XoA, entry).tolist()
             # elevator and stabilizer scaled (not the throttle)
             u_lon_next = [self.elevator_gain.apply(ele * k), stab * k, thr]
         self.eta_pred = eta_next             # the next sample's pseudo-measurements use it
         if commands is not None:
             u_lat_next, u_lon_next = np.asarray(commands[0], float), np.asarray(commands[1], float)
         else:
-            u_lat_next, u_lon_next = self._limit(u_lat_next, u_lon_next, XlA, XoA)
+            u_lat_next, u_lon_next = self._limit(u_lat_next, u_lon_next, XlA, XoA, entry)
         self.u_lat_prev, self.u_lat = self.u_lat, u_lat_next
         self.u_lon_prev, self.u_lon = self.u_lon, u_lon_next
-        return self.outputs()
+        return self.outputs(entry)
 
     # ---- modes --------------------------------------------------------------------------
 
@@ -958,27 +959,34 @@ class Autopilot:
             psi = math.atan2(-beta, Vh)
         return psi, beta
 
-    def _capture_terms(self, e: dict) -> tuple:
-        """What _capture_z's iteration takes from the estimates e, once per state: U0 Vh
-        (_horizontal_speed) and Kinematics.velocity's body velocity and pitch terms, so that
-        the iteration evaluates the velocity at heading 0 without the direction cosines:
-        at psi = 0 they are exact in (phi, theta) (cos 0 = 1, sin 0 = 0: the products with
-        them are the same floats), so (a, b) are velocity(phi, theta, 0, ...)'s bits. The
-        0 * vbx term is kept: a diverged (infinite) estimate still gives NaN, as there."""
+    def _capture_terms(self, e: dict, wx: float, wy: float) -> tuple:
+        """What _capture_z's iteration takes from the estimates e and the steady wind (wx, wy),
+        once per state: U0 Vh (_horizontal_speed) and Kinematics.velocity's body velocity and
+        pitch terms, so that the iteration evaluates the velocity at heading 0 without the
+        direction cosines: at psi = 0 they are exact in (phi, theta) (cos 0 = 1, sin 0 = 0: the
+        products with them are the same floats), so (a, b) are velocity(phi, theta, 0, ...)'s
+        bits. The 0 * vbx term is kept: a diverged (infinite) estimate still gives NaN, as
+        there. Last, the first pass's (beta, R, delta) at psi = phi = +0.0, which do not depend
+        on the time on the path: the same for both calls of a step (the same expressions)."""
         u, alpha = e["u"], e["alpha"]
         Vh = self._horizontal_speed(e)
         ca, sa = self.kin.ca, self.kin.sa
         vbx = (1.0 + u) * ca - alpha * sa
         vbz = (1.0 + u) * sa + alpha * ca
         ct, st = math.cos(e["theta"]), math.sin(e["theta"])
-        return self.U0 * Vh, vbx, vbz, ct, st, ct * 0.0 * vbx
+        b0 = ct * 0.0 * vbx
+        cpsi, spsi, cf, sf = 1.0, 0.0, 1.0, 0.0
+        beta = (cpsi * wy - spsi * wx) / self.U0
+        a = ct * vbx + sf * st * beta + cf * st * vbz
+        b = b0 + cf * beta - sf * vbz
+        return self.U0 * Vh, vbx, vbz, ct, st, b0, (beta, math.hypot(a, b), math.atan2(b, a))
 
     def _capture_z(self, tc: float, e: dict, wx: float, wy: float, terms: tuple | None = None) -> list:
         """Desired lateral state tc seconds after the localizer capture, on its path: the
         offset y_d(t) of guidance.localizer_capture_path, the heading whose ground track (at the
         steady-crosswind sideslip, as _crab, and at the bank of the turn) has the path's
         cross-runway velocity, and the bank of the coordinated turn that follows the path's
-        curvature. `terms`: _capture_terms(e), if the caller has it (both calls of a step)."""
+        curvature. `terms`: _capture_terms(e, wx, wy), if the caller has it (both calls of a step)."""
         U0 = self.U0
         y0, y0dot, tau = self.loc_y0, self.loc_y0dot, self.loc_tau
         # the tail's start is fixed by the capture: made once, for the capture it belongs to
@@ -986,14 +994,13 @@ class Autopilot:
         if tail is None or tail[0] != (y0, y0dot, tau):
             tail = self.loc_tail = ((y0, y0dot, tau), gd.localizer_capture_tail_start(y0, y0dot, tau))
         y_d, ydot_d, yddot_d = gd.localizer_capture_path(tc, y0, y0dot, tau, tail[1])
-        U0_Vh, vbx, vbz, ct, st, b0 = terms or self._capture_terms(e)
+        U0_Vh, vbx, vbz, ct, st, b0, first = terms or self._capture_terms(e, wx, wy)
         v = ydot_d / U0
         acc = yddot_d / U0
         g = self.kin.g
         cos, sin, atan2, hypot, asin, atan = math.cos, math.sin, math.atan2, math.hypot, math.asin, math.atan
-        phi = psi = beta = 0.0
-        # cos and sin of the first pass's psi = phi = +0.0 are exactly 1 and 0 (IEEE 754): not called
-        cpsi, spsi, cf, sf = 1.0, 0.0, 1.0, 0.0
+        # the first pass (psi = phi = +0.0: cos and sin exactly 1 and 0, IEEE 754) is _capture_terms'
+        beta, R, delta = first
         for k in range(4):
             # the ground velocity at heading 0 (a, b) for this bank and sideslip; the heading
             # rotates it: y' = a sin psi + b cos psi = R sin(psi + delta), delta = atan2(b, a).
@@ -1004,11 +1011,11 @@ class Autopilot:
             # trailed it by 2-4 m during the roll-out (docs/autopilot.md 7.6)
             if k:
                 cpsi, spsi, cf, sf = cos(psi), sin(psi), cos(phi), sin(phi)
-            beta = (cpsi * wy - spsi * wx) / U0
-            # Kinematics.velocity(phi, theta, 0, u, beta, alpha)[:2] (see _capture_terms)
-            a = ct * vbx + sf * st * beta + cf * st * vbz
-            b = b0 + cf * beta - sf * vbz
-            R, delta = hypot(a, b), atan2(b, a)
+                beta = (cpsi * wy - spsi * wx) / U0
+                # Kinematics.velocity(phi, theta, 0, u, beta, alpha)[:2] (see _capture_terms)
+                a = ct * vbx + sf * st * beta + cf * st * vbz
+                b = b0 + cf * beta - sf * vbz
+                R, delta = hypot(a, b), atan2(b, a)
             c = v / R                       # (clipped to +-0.9 as min(max(c, -0.9), 0.9), NaN kept, no calls)
             if c < -0.9:
                 c = -0.9
@@ -1065,7 +1072,7 @@ class Autopilot:
             zdot = [0.0] * 7
         elif self.lat_mode != gd.LAT_DECRAB and math.isfinite(self.loc_tau):
             tc = t - self.t_engage_lat
-            k = self._capture_terms(e)
+            k = self._capture_terms(e, wx, wy)
             z, zdot = self._moving_path(self._capture_z(tc, e, wx, wy, k), self._capture_z(tc + self.T, e, wx, wy, k))
         elif self.lat_mode != gd.LAT_DECRAB:
             psi, beta = self._crab(e, wx, wy)
@@ -1141,8 +1148,7 @@ class Autopilot:
         self.z_lon = z
         return z, zdot                                                      # (eq 120 for row 5)
 
-    def _lateral_law(self, t, Xl, Xo) -> np.ndarray:
-        entry = self._state_memo(Xl, Xo)
+    def _lateral_law(self, t, Xl, Xo, entry: "_StateMemo") -> np.ndarray:
         z, zdot = self._lateral_path(t, Xl, Xo, entry)
         # the law's eta (eq 109's zeta - eta): the paper's terms only, the position row's
         # kinematics and the steady-wind projection D xi. The exact Euler-rate, gravity and
@@ -1172,8 +1178,7 @@ class Autopilot:
         here."""
         return self._law_fused[axis].dot(_floats([*x, *W, *z, *zdot, *eta, 1.0]))
 
-    def _longitudinal_law(self, t, Xl, Xo) -> np.ndarray:
-        entry = self._state_memo(Xl, Xo)
+    def _longitudinal_law(self, t, Xl, Xo, entry: "_StateMemo") -> np.ndarray:
         z, zdot = self._vertical_path(t, Xl, Xo, entry)
         # the law's eta: the paper's terms only, as in the lateral law (eq 109 with eqs 30-33,
         # 56): the position rows' kinematics and the steady-wind projection D xi. The exact
@@ -1225,16 +1230,18 @@ class Autopilot:
             entry.lever = self._limits[9] + entry.xo[7]
         return entry.lever
 
-    def _limit(self, ul, uo, Xl, Xo):
+    def _limit(self, ul, uo, Xl, Xo, entry: "_StateMemo | None" = None):
         """Actuator limits, applied to the commands before the filters see them (so the
-        filters' actuator states follow what the aircraft does)."""
+        filters' actuator states follow what the aircraft does). `entry`: the state's memo
+        entry, if the caller has it (step)."""
         T = self.T
         (ail_max, rud_max, rud_rate, ele_min, ele_max, stab_0, stab_min, stab_max, stab_rate,
          thr_0, thr_min, thr_max, thr_rate) = self._limits
         ail, rud = ul.tolist() if type(ul) is np.ndarray else ul      # (Python floats; the inputs untouched)
         ele, stab, thr = uo.tolist() if type(uo) is np.ndarray else uo
         ail = min(max(ail, -ail_max), ail_max)
-        entry = self._state_memo(Xl, Xo)        # (its lists: X[i].item(), cheaper)
+        if entry is None:
+            entry = self._state_memo(Xl, Xo)    # (its lists: X[i].item(), cheaper)
         dR = entry.xl[6]
         rud = _rate_within(rud, rud_rate, -rud_max - dR, rud_max - dR, T)
         ele = min(max(ele, ele_min), ele_max)
@@ -1246,8 +1253,9 @@ class Autopilot:
 
     # ---- outputs ------------------------------------------------------------------------
 
-    def outputs(self) -> dict:
-        """The command and estimate outputs of the last step, by FMU output name."""
+    def outputs(self, entry: "_StateMemo | None" = None) -> dict:
+        """The command and estimate outputs of the last step, by FMU output name. `entry`: the
+        memo entry of X_out, if the caller has it (step)."""
         (ail, rud), (ele, stab, thr) = self.u_lat.tolist(), self.u_lon.tolist()
         lat_mode, vert_mode = self.lat_mode, self.vert_mode
         o = {"aileron_cmd": ail, "rudder_rate_cmd": rud,
@@ -1275,7 +1283,8 @@ class Autopilot:
         else:
             Xl, Xo = self.lat.X, self.lon.X
             _, _, xi_l, xi_o = self._eta(Xl, Xo)
-        entry = self._state_memo(Xl, Xo)
+        if entry is None:
+            entry = self._state_memo(Xl, Xo)
         e = entry.est or self._estimates(Xl, Xo)
         # the states as Python floats, read by index (tolist is one C call; reading numpy
         # scalars one by one cost more than the arithmetic): the same values as float(X[i])
