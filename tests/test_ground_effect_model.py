@@ -111,3 +111,23 @@ def test_the_autopilot_evaluates_the_model_only_below_h_cg_above():
         xo[5] = z
         ap._ground_effect(xl, xo, (0.0, 0.0, 0.0))
     assert calls == [-math.nextafter(z_min, 0.0) * U0, -0.0 * U0]
+
+
+
+
+def test_a_height_rounding_onto_the_tables_end_is_above_them():
+    """A reference height just under the tables' end whose h/b rounds onto their last entry
+    is beyond the tables (None), not an index past their end (an IndexError before)."""
+    m = _model()
+    m.x_ref = m.z_ref = 0.0              # the reference point at the CG: h_ref is h_cg exactly
+    edge = []
+    for k in range(200):                 # spans near the data set's, until one has such heights
+        m.b = 28.0 + 0.01 * k
+        m.h_max = m.xs[-1] * m.b
+        h = math.nextafter(m.h_max, 0.0)
+        if h / m.b >= m.xs[-1]:
+            edge.append(h)
+            break
+    assert edge, "no height rounds onto the tables' end: the test does not reach the guard"
+    assert m.increments(edge[0], 0.0, 0.0, 0.1, V) is None
+    assert m.increments(m.h_max * 0.999, 0.0, 0.0, 0.1, V) is not None

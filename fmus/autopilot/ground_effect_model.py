@@ -67,6 +67,8 @@ class GroundEffectModel:
             return None
         xs = self.xs
         hb = h_ref / self.b
+        if hb >= xs[-1]:                   # h_ref an ulp under h_max can round onto the end
+            return None
         if hb <= xs[0]:
             kcl1, kcd1 = self.cl[0], self.cd[0]
         else:
