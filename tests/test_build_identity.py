@@ -193,6 +193,9 @@ instead of 0.669 m/s; the pin before was time 110.35203680102705, x_rwy 397.5295
 The autopilot's for issue 11 item 2 (session 24, branch `s24-sink`, docs/autopilot.md 8.12): the
 landing's margins for the turbulence measured on the glideslope (turbulence_level.py, optional
 gains keys, absent: off): the gains file and the touchdown unchanged.
+The autopilot's for issue 11 (session 24, branch `s24-nose`, docs/autopilot.md 8.13): the final
+segment's pitch-attitude floor (flare_control.pitch_floor, four new gains keys, its gain 0: off):
+the touchdown unchanged.
 """
 
 from __future__ import annotations
@@ -209,7 +212,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
-    "autopilot": "dd579be9877ab86c8407a0ec68eed284b4727e08306c553bf5f8642d12cabd81",
+    "autopilot": "f3036fb55feb13c9a45b6b09d255486d792893ef988710a964966e9de7fc0692",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

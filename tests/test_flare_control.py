@@ -324,3 +324,23 @@ def test_the_speed_floor_latches_after_its_persistence_and_at_once_without():
     for _ in range(3):
         fc.speed_reference(1.0, floor - 1e-4, 61.73)
     assert fc.speed_floor
+
+
+def test_pitch_floor_bounds_the_nose_down_share_by_the_attitude():
+    """The final segment's pitch floor (docs/autopilot.md sec. 8.13): above its gear height
+    or with its gain 0 the protection's share passes unchanged; below, the share is at most
+    the gain times the pitch's margin above the floor, and under the floor the elevator goes
+    nose up (negative) by the gain times the deficit, at most its maximum."""
+    g = {**load_gains()["guidance"], "flare_pitch_floor_deg": 1.0, "flare_pitch_floor_gear_height": 10.0,
+         "flare_pitch_floor_elevator_deg_per_deg": 2.0, "flare_pitch_floor_elevator_max_deg": 10.0}
+    c = FlareControl(g, 0.1)
+    d = math.radians
+    assert c.pitch_floor(d(6.0), d(-3.0), 10.5) == d(6.0)                      # above its height
+    assert c.pitch_floor(d(6.0), d(5.0), 2.0) == d(6.0)                        # 4 deg margin: 8 deg allowed
+    assert c.pitch_floor(d(6.0), d(2.0), 2.0) == pytest.approx(d(2.0))         # 1 deg margin: 2 deg
+    assert c.pitch_floor(0.0, d(2.0), 2.0) == 0.0                              # never adds a push
+    assert c.pitch_floor(d(6.0), d(-1.0), 2.0) == pytest.approx(-d(4.0))       # 2 deg under: 4 nose up
+    assert c.pitch_floor(d(6.0), d(-9.0), 2.0) == pytest.approx(-d(10.0))      # at most its maximum
+    off = FlareControl({**g, "flare_pitch_floor_elevator_deg_per_deg": 0.0}, 0.1)
+    assert off.pitch_floor(d(6.0), d(-3.0), 2.0) == d(6.0)
+    assert FlareControl(load_gains()["guidance"], 0.1).pitch_floor(d(6.0), d(-3.0), 2.0) == d(6.0)  # design: off

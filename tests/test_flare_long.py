@@ -92,3 +92,22 @@ def test_the_air_path_pitch_rate_takes_the_wind_out_of_the_hand_over_height():
     assert g["head"][0] - ref > 0.5, g                                     # the effect it is for
     assert g["head"][1] - ref < 0.7 * (g["head"][0] - ref), g              # head wind: handed over lower
     assert ref - g["tail"][1] < 0.6 * (ref - g["tail"][0]), g              # tail wind: less low
+
+
+# The final segment's pitch floor (docs/autopilot.md sec. 8.13, committed off): landings of the
+# int24a 2,000-run campaign that met the runway nose gear first with the long-landing protection
+# latched (in process: 1060 level 3, -0.66 deg; 523 level 5, -3.21 deg and 3.20 m/s) land on the
+# main gear with a positive attitude with the floor on (+0.50 and +1.04 deg).
+@pytest.mark.parametrize("run", [1060, 523])
+def test_the_pitch_floor_turns_nose_first_landings_into_main_gear_ones(robustness, run):
+    params = robustness.parameters(run)
+    gains = load_gains()
+    assert gains["guidance"]["flare_pitch_floor_elevator_deg_per_deg"] == 0.0       # the design: off
+    on = copy.deepcopy(gains)
+    on["guidance"]["flare_pitch_floor_elevator_deg_per_deg"] = 2.0
+    td_off = fly(loop_scenario(params), gains=gains).touchdown
+    td_on = fly(loop_scenario(params), gains=on).touchdown
+    assert td_off["happened"] and td_on["happened"]
+    assert td_off["contact"] == 2 and td_off["theta"] < 0.0, td_off                 # nose gear first
+    assert td_on["contact"] == 1 and td_on["theta"] > 0.0, td_on                    # main gear first
+    assert td_on["sink_rate"] < SINK_MAX, td_on

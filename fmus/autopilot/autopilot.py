@@ -1187,6 +1187,8 @@ class Autopilot:
             h_d = self.flare_ctl.height_command(e["h"], h_d, gear)
             retard = self.flare_ctl.update_retard(gear)
             self.long_elevator = self.flare_ctl.long_elevator(e["h"] - h_d, -hdot_d, e["vz"])
+            if vm >= gd.VERT_FINAL:   # (the floor bounds the final segment's attitude, sec. 8.13)
+                self.long_elevator = self.flare_ctl.pitch_floor(self.long_elevator, e["theta"], gear)
         self.h_cmd = h_d
         z5 = (-h_d + self.tan_g0 * x) / U0
         z5dot = (-hdot_d + self.tan_g0 * xdot) / U0                         # eq 121

@@ -56,7 +56,14 @@ steepland/data/autopilot_design.toml [guidance]:
   nose-down share for the height above the command and the sink rate below the
   command's: at the capped approach speed heavy aircraft floated on the speed hold's
   60-80 kN, and the law alone answered a ramp metres below the aircraft with a degree or
-  two of elevator (docs/autopilot.md sec. 8.8).
+  two of elevator (docs/autopilot.md sec. 8.8);
+* a pitch-attitude floor in the final segment (`pitch_floor`): below
+  `flare_pitch_floor_gear_height` the protection's nose-down share is at most
+  `flare_pitch_floor_elevator_deg_per_deg` times the estimated pitch's margin above
+  `flare_pitch_floor_deg`, and below the floor the same gain pitches the nose up (at most
+  `flare_pitch_floor_elevator_max_deg`): in MIL severe turbulence the protection pushed
+  the nose through the level attitude and 34 of 2,000 landings met the runway nose gear
+  first (docs/autopilot.md sec. 8.13).
 
 A constant of 0 switches its addition off.
 """
@@ -135,6 +142,12 @@ class FlareControl:
         self.long_k_h = math.radians(float(guidance.get("flare_long_protect_elevator_deg_per_m", 0.0)))
         self.long_k_v = math.radians(float(guidance.get("flare_long_protect_elevator_deg_per_mps", 0.0)))
         self.long_elevator_max = math.radians(float(guidance.get("flare_long_protect_elevator_max_deg", 0.0)))
+        # the final segment's pitch floor (pitch_floor): rad of attitude, m of gear height below
+        # which it holds, rad of elevator per rad below it (0: off) and its most nose-up rad
+        self.floor_theta = math.radians(float(guidance.get("flare_pitch_floor_deg", 0.0)))
+        self.floor_gear_height = float(guidance.get("flare_pitch_floor_gear_height", 0.0))
+        self.floor_k = float(guidance.get("flare_pitch_floor_elevator_deg_per_deg", 0.0))
+        self.floor_max = math.radians(float(guidance.get("flare_pitch_floor_elevator_max_deg", 0.0)))
         self.reset()
 
     def reset(self) -> None:
@@ -273,6 +286,19 @@ class FlareControl:
             return 0.0
         de = self.long_k_h * height_error + self.long_k_v * (sink_command - sink_rate)
         return min(max(de, 0.0), self.long_elevator_max)
+
+    def pitch_floor(self, long_elevator: float, theta: float, gear_height: float) -> float:
+        """The flare's extra elevator (rad, + nose down) once the pitch floor is applied:
+        long_elevator (the protection's share) as it is above flare_pitch_floor_gear_height
+        of estimated gear height or with the floor off; below it the share is at most
+        floor_k times the estimated pitch theta's margin above the floor, and under the floor
+        the same gain nose up, at most floor_max (docs/autopilot.md sec. 8.13)."""
+        if self.floor_k <= 0.0 or gear_height > self.floor_gear_height:
+            return long_elevator
+        margin = theta - self.floor_theta
+        if margin >= 0.0:
+            return min(long_elevator, self.floor_k * margin)
+        return -min(-self.floor_k * margin, self.floor_max)
 
     def speed_reference(self, u_ref: float, u: float, U0: float) -> float:
         """The airspeed reference (u' of the law) once retarded: the estimated speed, so
