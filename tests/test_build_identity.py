@@ -193,6 +193,9 @@ instead of 0.669 m/s; the pin before was time 110.35203680102705, x_rwy 397.5295
 The autopilot's for issue 11 item 2 (session 24, branch `s24-sink`, docs/autopilot.md 8.12): the
 landing's margins for the turbulence measured on the glideslope (turbulence_level.py, optional
 gains keys, absent: off): the gains file and the touchdown unchanged.
+The autopilot's for issue 11 (session 24, branch `s24-nose`, docs/autopilot.md 8.13): the final
+segment's pitch-attitude floor (flare_control.pitch_floor, four new gains keys, its gain 0: off):
+the touchdown unchanged.
 """
 
 from __future__ import annotations
