@@ -13,7 +13,6 @@ import csv
 import math
 import random
 import sys
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -44,7 +43,7 @@ def pick(report: str, nose_first: bool, n_random: int, levels: set[int], seed: i
 def replay(camp: ResolvedCampaign, run: int, gains: dict) -> dict:
     params = camp.parameters(run)
     r = fly(loop_scenario(params, 400.0), gains=gains)
-    td, ap = r.touchdown, r.autopilot
+    td = r.touchdown
     row = {"run": run, "level": int(float(params["wind.turbulence_level"])), "landed": bool(td["happened"])}
     if td["happened"]:
         row.update(contact=int(td["contact"]), x_thr=td["x"] + THRESHOLD, sink=td["sink_rate"],

@@ -1041,6 +1041,7 @@ class Autopilot:
         cos, sin, atan2, hypot, asin, atan = math.cos, math.sin, math.atan2, math.hypot, math.asin, math.atan
         # the first pass (psi = phi = +0.0: cos and sin exactly 1 and 0, IEEE 754) is _capture_terms'
         beta, R, delta = first
+        psi = phi = 0.0                     # the first pass's, as _capture_terms took them
         for k in range(4):
             # the ground velocity at heading 0 (a, b) for this bank and sideslip; the heading
             # rotates it: y' = a sin psi + b cos psi = R sin(psi + delta), delta = atan2(b, a).
