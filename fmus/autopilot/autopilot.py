@@ -356,10 +356,12 @@ class Autopilot:
         self.vert_mode = gd.VERT_ARMED
         self.radar_mode = False            # MLS elevation replaced by the radar altimeter
         self.gain_set = "approach"
-        self.u_lat = np.zeros(2)           # command applied over the current sample
-        self.u_lat_prev = np.zeros(2)      # the one before (the accelerometers see it)
-        self.u_lon = np.zeros(3)
-        self.u_lon_prev = np.zeros(3)
+        # the commands as lists of Python floats: the filters' products pack them, _limit and
+        # outputs() read them (an array each way cost a np.array and a tolist per command)
+        self.u_lat = [0.0, 0.0]            # command applied over the current sample
+        self.u_lat_prev = [0.0, 0.0]       # the one before (the accelerometers see it)
+        self.u_lon = [0.0, 0.0, 0.0]
+        self.u_lon_prev = [0.0, 0.0, 0.0]
         self.t_engage_lat = math.nan
         self.t_engage_vert = math.nan
         self.gs_e0 = 0.0                   # height below the glideslope at capture (m)
@@ -727,10 +729,9 @@ class Autopilot:
         self.gain_set = self._select_gain_set(h_est, radar_ok, el_ok)
         yl, ml, yo, mo = self._measurements(v, ok, h_est, xo_pred)
         self._warn_inputs(ok, self.lat.used["approach"], self.lon.used[self.gain_set])
-        # the commands (arrays) as Python floats for the filters' products (AxisFilter: unpacking
-        # an array's numpy scalars costs more than its tolist)
-        ul, ul_prev, uo, uo_prev = self.u_lat.tolist(), self.u_lat_prev.tolist(), \
-            self.u_lon.tolist(), self.u_lon_prev.tolist()
+        # the commands, lists of Python floats, for the filters' products (AxisFilter: unpacking
+        # an array's numpy scalars costs more than floats)
+        ul, ul_prev, uo, uo_prev = self.u_lat, self.u_lat_prev, self.u_lon, self.u_lon_prev
         Xl = self.lat.update(yl, ml, ul_prev, "approach")
         Xo = self.lon.update(yo, mo, uo_prev, self.gain_set)
         lat_gate, lon_gate = self.lat.gate, self.lon.gate
@@ -787,7 +788,8 @@ class Autopilot:
             u_lon_next = [self.elevator_gain.apply(ele * k), stab * k, thr]
         self.eta_pred = eta_next             # the next sample's pseudo-measurements use it
         if commands is not None:
-            u_lat_next, u_lon_next = np.asarray(commands[0], float), np.asarray(commands[1], float)
+            u_lat_next = np.asarray(commands[0], float).tolist()
+            u_lon_next = np.asarray(commands[1], float).tolist()
         else:
             u_lat_next, u_lon_next = self._limit(u_lat_next, u_lon_next, XlA, XoA, entry)
         self.u_lat_prev, self.u_lat = self.u_lat, u_lat_next
@@ -1295,8 +1297,8 @@ class Autopilot:
 
     def _limit(self, ul, uo, Xl, Xo, entry: "_StateMemo | None" = None):
         """Actuator limits, applied to the commands before the filters see them (so the
-        filters' actuator states follow what the aircraft does). `entry`: the state's memo
-        entry, if the caller has it (step)."""
+        filters' actuator states follow what the aircraft does); returns lists of floats.
+        `entry`: the state's memo entry, if the caller has it (step)."""
         T = self.T
         (ail_max, rud_max, rud_rate, ele_min, ele_max, stab_0, stab_min, stab_max, stab_rate,
          thr_0, thr_min, thr_max, thr_rate) = self._limits
@@ -1312,14 +1314,14 @@ class Autopilot:
         stab = _rate_within(stab, stab_rate, stab_min - ds, stab_max - ds, T)
         th = self._throttle_lever(entry)
         thr = _rate_within(thr, thr_rate, thr_min - th, thr_max - th, T)
-        return np.array([ail, rud]), np.array([ele, stab, thr])
+        return [ail, rud], [ele, stab, thr]
 
     # ---- outputs ------------------------------------------------------------------------
 
     def outputs(self, entry: "_StateMemo | None" = None) -> dict:
         """The command and estimate outputs of the last step, by FMU output name. `entry`: the
         memo entry of X_out, if the caller has it (step)."""
-        (ail, rud), (ele, stab, thr) = self.u_lat.tolist(), self.u_lon.tolist()
+        (ail, rud), (ele, stab, thr) = self.u_lat, self.u_lon
         lat_mode, vert_mode = self.lat_mode, self.vert_mode
         o = {"aileron_cmd": ail, "rudder_rate_cmd": rud,
              "elevator_cmd": ele, "stabilizer_rate_cmd": stab,

@@ -147,7 +147,7 @@ class AxisFilter:
             for i in self._unused[gain_set]:
                 nu[i] = 0.0
             self._nu = nu
-            if mask == used:
+            if mask is used or mask == used:    # (the gate's steady case returns `used` itself)
                 self.Xbar = Xbar = r[m:]
                 self._xbar_floats = (Xbar, rl[m:])
                 return Xbar
