@@ -28,7 +28,7 @@ from steepland.runtime.mls import MlsGeometry, mls_position
 from . import guidance as gd
 from .approach_speed import approach_speed, trim_offset
 from .elevation_bias import ElevationBias
-from .filters import AxisFilter
+from .filters import _PACK, AxisFilter
 from .flare_control import FlareControl
 from .ground_effect_model import GroundEffectModel
 from .innovation_gate import GATE_SIGMA, MEAS_LIMITS, InnovationGate, implausible
@@ -37,6 +37,8 @@ from .kinematics import Kinematics
 from .qbar_schedule import DynamicPressureSchedule
 from .saturation_gain import SaturationGain
 from .turbulence_level import TurbulenceLevel
+
+_frombuffer = np.frombuffer
 
 GAINS_FILE = "autopilot_gains.json"
 #: m: the most height above the flare path at its engagement the law corrects by itself
@@ -168,10 +170,11 @@ def _dot6(c: tuple, w: list) -> float:
     return c0 * w0 + c1 * w1 + c2 * w2 + c3 * w3 + c4 * w4 + c5 * w5
 
 
-def _floats(values: list) -> np.ndarray:
-    """The array of a list of floats: np.fromiter with its length skips np.array's type
-    discovery (1.3 against 2.5 us for the law's 39 values, numpy 2.4), the same values."""
-    return np.fromiter(values, float, len(values))
+def _floats(*values) -> np.ndarray:
+    """The array of the floats given: packed as native doubles and read by np.frombuffer (the
+    same bits; as the filters' products, filters._PACK). Cheaper than np.fromiter on a list
+    (which skipped np.array's type discovery): no list is built, struct converts in C."""
+    return _frombuffer(_PACK[len(values)](*values))
 
 
 class _StateMemo:
@@ -578,7 +581,7 @@ class Autopilot:
         # of floats or an array, eta3's rows a slice if they are consecutive (a comprehension is a call)
         span = self._eq_span
         rows = eta3[span[0]:span[1]] if span is not None else [eta3[i] for i in self.eq_rows]
-        return self._eq_fused.dot(_floats([hdot6, u_d, *W, *rows]))
+        return self._eq_fused.dot(_floats(hdot6, u_d, *W, *rows))
 
     # ---- preprocessing ------------------------------------------------------------------
 
@@ -1241,7 +1244,7 @@ class Autopilot:
         A z, as one product (_fused_law) on [x; W; z; zdot; eta; 1] (lists of floats). What z,
         zdot and eta hold, in which mode, is the law's (above); only the products are fused
         here."""
-        return self._law_fused[axis].dot(_floats([*x, *W, *z, *zdot, *eta, 1.0]))
+        return self._law_fused[axis].dot(_floats(*x, *W, *z, *zdot, *eta, 1.0))
 
     def _longitudinal_law(self, t, Xl, Xo, entry: "_StateMemo") -> np.ndarray:
         z, zdot = self._vertical_path(t, Xl, Xo, entry)
