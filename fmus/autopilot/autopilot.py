@@ -468,8 +468,15 @@ class Autopilot:
         return self.ground_effect.forcing(-xo[5] * U0, xl[0], self.theta0 + xo[0], self.alpha0 + xo[2] + xi_o[1],
                                           U0 * (1.0 + xo[1] + xi_o[0]), self._ge_kappa, self._ge_qad)
 
-    def _eta(self, Xl, Xo):
-        entry = self._state_memo(Xl, Xo)
+    def _eta(self, Xl, Xo, new: bool = False):
+        """eta of the state (Xl, Xo), its ground-effect forcing and velocity kept in its memo
+        entry. new: a state the running step has just made (no entry yet, the look-up skipped;
+        the entry goes first in the memo, where step reads the last one)."""
+        if new:
+            entry = _StateMemo(Xl, Xo, self.lat.floats(Xl), self.lon.floats(Xo))
+            self._memo.insert(0, entry)
+        else:
+            entry = self._state_memo(Xl, Xo)
         xl, xo = entry.xl, entry.xo                 # (_winds, on Python floats)
         e_l, e_o, xi_l, xi_o, entry.vel = self.kin.eta_and_velocity(xl[:7], xo[:9], xo[self._i_wx], xl[self._i_wy])
         entry.ge_xi = xi_o
@@ -740,7 +747,7 @@ class Autopilot:
         lat_gate, lon_gate = self.lat.gate, self.lon.gate
         if lat_gate.events or lon_gate.events:      # (else neither has anything to report)
             self.warnings += lat_gate.report(self.t, v) + lon_gate.report(self.t, v)
-        eta_lat, eta_lon, _, _ = self._eta(Xl, Xo)
+        eta_lat, eta_lon, _, _ = self._eta(Xl, Xo, True)   # (update's X-_k: a new array)
         # guidance on the filtered estimates of this sample
         self._modes(Xl, Xo)
         if self.lat_mode == gd.LAT_ARMED and not math.isfinite(self.psi_hold) and \
@@ -763,12 +770,12 @@ class Autopilot:
         hold = bool(self.params["outputs_at_step_end"])
         Xl1 = self.lat.predict(ul, eta_lat, ul_prev if hold else None)
         Xo1 = self.lon.predict(uo, eta_lon, uo_prev if hold else None)
-        self.eta_pred = self._eta(Xl1, Xo1)
+        self.eta_pred = self._eta(Xl1, Xo1, True)
         # the state when the new command starts to act: s_k+1, or s_k+1 + T/2
         if hold:
             XlA = self.lat.advance_half(Xl1, ul, self.eta_pred[0])
             XoA = self.lon.advance_half(Xo1, uo, self.eta_pred[1])
-            eta_next, self.eta_pred = self.eta_pred, self._eta(XlA, XoA)
+            eta_next, self.eta_pred = self.eta_pred, self._eta(XlA, XoA, True)
             t_app = self.t + 1.5 * T
         else:
             XlA, XoA, eta_next, t_app = Xl1, Xo1, self.eta_pred, self.t + T
@@ -779,7 +786,7 @@ class Autopilot:
         # the command, from the prediction (eq 109), as Python floats (the products with
         # k_qbar are numpy's element-wise ones, the same IEEE multiplications)
         k = self.k_qbar
-        entry = self._state_memo(XlA, XoA)  # (the laws', the limits' and the outputs' state: one look-up)
+        entry = self._memo[0]               # (X_out's, from its _eta: the laws', the limits' and the outputs' state)
         u_lat_next = [0.0, 0.0]
         u_lon_next = [0.0, 0.0, 0.0]
         if self.lat_mode != gd.LAT_ARMED or math.isfinite(self.psi_hold):
