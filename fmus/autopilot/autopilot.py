@@ -419,10 +419,6 @@ class Autopilot:
     def g(self) -> dict:
         return self._g.value
 
-    def _winds(self, Xl, Xo) -> tuple[float, float]:
-        entry = self._state_memo(Xl, Xo)            # (its lists: float(X[i]), cheaper)
-        return entry.xo[self._i_wx], entry.xl[self._i_wy]
-
     def _state_memo(self, Xl, Xo) -> "_StateMemo":
         """What the step running has worked out of the state (Xl, Xo), made on first sight (a
         fresh one outside a step: a caller may then have changed a state in place). The
@@ -477,7 +473,7 @@ class Autopilot:
             self._memo.insert(0, entry)
         else:
             entry = self._state_memo(Xl, Xo)
-        xl, xo = entry.xl, entry.xo                 # (_winds, on Python floats)
+        xl, xo = entry.xl, entry.xo                 # (the steady-wind states, as Python floats)
         e_l, e_o, xi_l, xi_o, entry.vel = self.kin.eta_and_velocity(xl[:7], xo[:9], xo[self._i_wx], xl[self._i_wy])
         entry.ge_xi = xi_o
         if xo[5] > self._ge_z_min:
@@ -749,7 +745,7 @@ class Autopilot:
             self.warnings += lat_gate.report(self.t, v) + lon_gate.report(self.t, v)
         eta_lat, eta_lon, _, _ = self._eta(Xl, Xo, True)   # (update's X-_k: a new array)
         # guidance on the filtered estimates of this sample
-        self._modes(Xl, Xo)
+        self._modes(Xl, Xo, self._memo[0])  # (X-_k's entry, from its _eta just above)
         if self.lat_mode == gd.LAT_ARMED and not math.isfinite(self.psi_hold) and \
                 self.params["hold_while_armed"] and self.t - self.t_init >= HOLD_DELAY:
             # a real autopilot flies the intercept heading (HDG hold, localizer armed) until
@@ -831,26 +827,28 @@ class Autopilot:
         and the state its command is computed at: each is computed once per step
         (_state_memo)."""
         entry = self._state_memo(Xl, Xo)
-        if entry.est is None:
-            entry.est = self._estimates_of(entry)
-        return entry.est
+        return entry.est or self._estimates_of(entry)
 
     def _estimates_of(self, entry: "_StateMemo") -> dict:
         """From the state's lists and its velocity / U0 as Kinematics.eta_and_velocity
-        computed it (velocity()'s bits), if _eta has seen the state."""
+        computed it (velocity()'s bits), if _eta has seen the state; kept in the entry
+        (`entry.est or self._estimates_of(entry)`: the step's callers that have the entry)."""
         U0 = self.U0
         xl, xo, vel = entry.xl, entry.xo, entry.vel
         phi, psi, beta = xl[0], xl[1], xl[2]
         thp, up, al = xo[0], xo[1], xo[2]
         theta = self.theta0 + thp
         xd, yd, zd = vel if vel is not None else self.kin.velocity(phi, theta, psi, up, beta, al)
-        return {"x": xo[4] * U0, "y": xl[5] * U0, "h": -xo[5] * U0, "vx": xd * U0,
-                "vy": yd * U0, "vz": zd * U0, "phi": phi, "theta": theta, "psi": psi, "beta": beta,
-                "alpha": al, "u": up, "gamma": math.atan2(-zd, math.hypot(xd, yd))}
+        entry.est = e = {"x": xo[4] * U0, "y": xl[5] * U0, "h": -xo[5] * U0, "vx": xd * U0,
+                         "vy": yd * U0, "vz": zd * U0, "phi": phi, "theta": theta, "psi": psi,
+                         "beta": beta, "alpha": al, "u": up, "gamma": math.atan2(-zd, math.hypot(xd, yd))}
+        return e
 
-    def _modes(self, Xl, Xo) -> None:
+    def _modes(self, Xl, Xo, entry: "_StateMemo | None" = None) -> None:
+        """The mode logic on the state (Xl, Xo) and a note for each mode change. `entry`: the
+        state's memo entry, if the caller has it (step)."""
         old = (self.lat_mode, self.vert_mode)
-        self._mode_logic(Xl, Xo)
+        self._mode_logic(Xl, Xo, entry)
         if (self.lat_mode, self.vert_mode) != old:
             e = self._estimates(Xl, Xo)
             for new, was, names in ((self.lat_mode, old[0], gd.LAT_MODE_NAMES),
@@ -859,14 +857,17 @@ class Autopilot:
                     self.notes.append(f"t = {self.t:.2f} s: {names[new]} (x {e['x']:.0f} m, y {e['y']:.1f} m, "
                                       f"height {e['h']:.1f} m)")
 
-    def _mode_logic(self, Xl, Xo) -> None:
-        e = self._estimates(Xl, Xo)
+    def _mode_logic(self, Xl, Xo, entry: "_StateMemo | None") -> None:
+        if entry is None:
+            entry = self._state_memo(Xl, Xo)
+        e = entry.est or self._estimates_of(entry)
+        xl, xo = entry.xl, entry.xo
         p = self.params
         t = self.t
         if self.lat_mode == gd.LAT_ARMED:
             # eq 111 on the yaw error of eq 109, psi - z2: the heading relative to the crab
             # heading the law would hold (0 in still air)
-            wx, wy = self._winds(Xl, Xo)
+            wx, wy = xo[self._i_wx], xl[self._i_wy]     # (the steady-wind states)
             psi_crab, _ = self._crab(e, wx, wy)
             psi_rel = e["psi"] - psi_crab
             bank = float(p["localizer_capture_bank"])
@@ -923,7 +924,7 @@ class Autopilot:
             if abs(below) < 1.0 and abs(e["vz"] - e["vx"] * self.tan_gs) < 0.3:
                 self.vert_mode = gd.VERT_GS_TRACK
         if self.turb.active and self.vert_mode == gd.VERT_GS_TRACK:
-            self.turb.update(float(Xo[self._i_w1]))
+            self.turb.update(xo[self._i_w1])       # (float(Xo[i]): the list's value)
         if self.vert_mode in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK) and e["h"] <= self.turb.flare_height(p["flare_height"]):
             self.vert_mode = gd.VERT_FLARE
             self.t_flare = t
@@ -1132,8 +1133,8 @@ class Autopilot:
         """The desired lateral state z and its rate zdot (lists of floats; the law takes zeta =
         zdot - A z from them, _fused_law), at the state (Xl, Xo) whose memo entry is `entry`
         (the law's one look-up: estimates, winds and state lists)."""
-        e = entry.est or self._estimates(Xl, Xo)
-        wx, wy = entry.xo[self._i_wx], entry.xl[self._i_wy]     # (_winds)
+        e = entry.est or self._estimates_of(entry)
+        wx, wy = entry.xo[self._i_wx], entry.xl[self._i_wy]     # (the steady-wind states)
         if self.lat_mode == gd.LAT_ARMED:
             # heading hold: wings level at the held heading; neither the lateral position
             # nor the sideslip is a goal yet (their desired values move with the estimates,
@@ -1169,7 +1170,7 @@ class Autopilot:
         """Desired path of the 3D longitudinal law: (z, zdot) of eqs 114-121 (lists of floats;
         the law takes zeta = zdot - Az z from them, _fused_law), at the state (Xl, Xo) whose
         memo entry is `entry`."""
-        e = entry.est or self._estimates(Xl, Xo)
+        e = entry.est or self._estimates_of(entry)
         U0 = self.U0
         x, xdot = e["x"], e["vx"]
         vm = self.vert_mode
@@ -1360,13 +1361,13 @@ class Autopilot:
             _, _, xi_l, xi_o = self._eta(Xl, Xo)
         if entry is None:
             entry = self._state_memo(Xl, Xo)
-        e = entry.est or self._estimates(Xl, Xo)
+        e = entry.est or self._estimates_of(entry)
         # the states as Python floats, read by index (tolist is one C call; reading numpy
         # scalars one by one cost more than the arithmetic): the same values as float(X[i])
         xl, xo = entry.xl, entry.xo
         c = self._pre
         U0 = self.U0
-        wx, wy = xo[self._i_wx], xl[self._i_wy]     # (_winds)
+        wx, wy = xo[self._i_wx], xl[self._i_wy]     # (the steady-wind states)
         ca, sa = c.ca, c.sa
         beta_a = c.beta_aero(xl, xi_l[0])
         u_a = e["u"] + self._wind_u(entry) + xi_o[0]
