@@ -209,7 +209,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
-    "autopilot": "4594e515155ac5c2c64f58ba81becb6acd78cd4b9a7587bacc2b30ecd0d3712f",
+    "autopilot": "9cdd06c73a76604492c8b8bc15fde761ff91e83e4e47d9225d0fab2e08333954",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

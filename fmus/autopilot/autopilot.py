@@ -464,12 +464,14 @@ class Autopilot:
         return self.ground_effect.forcing(-xo[5] * U0, xl[0], self.theta0 + xo[0], self.alpha0 + xo[2] + xi_o[1],
                                           U0 * (1.0 + xo[1] + xi_o[0]), self._ge_kappa, self._ge_qad)
 
-    def _eta(self, Xl, Xo, new: bool = False):
+    def _eta(self, Xl, Xo, new: bool | tuple = False):
         """eta of the state (Xl, Xo), its ground-effect forcing and velocity kept in its memo
         entry. new: a state the running step has just made (no entry yet, the look-up skipped;
-        the entry goes first in the memo, where step reads the last one)."""
+        the entry goes first in the memo, where step reads the last one), or its lists if the
+        caller made them (advance_half's state: the filters keep no list of it)."""
         if new:
-            entry = _StateMemo(Xl, Xo, self.lat.floats(Xl), self.lon.floats(Xo))
+            xl, xo = (self.lat.floats(Xl), self.lon.floats(Xo)) if new is True else new
+            entry = _StateMemo(Xl, Xo, xl, xo)
             self._memo.insert(0, entry)
         else:
             entry = self._state_memo(Xl, Xo)
@@ -771,7 +773,7 @@ class Autopilot:
         if hold:
             XlA = self.lat.advance_half(Xl1, ul, self.eta_pred[0])
             XoA = self.lon.advance_half(Xo1, uo, self.eta_pred[1])
-            eta_next, self.eta_pred = self.eta_pred, self._eta(XlA, XoA, True)
+            eta_next, self.eta_pred = self.eta_pred, self._eta(XlA, XoA, (XlA.tolist(), XoA.tolist()))
             t_app = self.t + 1.5 * T
         else:
             XlA, XoA, eta_next, t_app = Xl1, Xo1, self.eta_pred, self.t + T
