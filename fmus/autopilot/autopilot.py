@@ -28,7 +28,7 @@ from steepland.runtime.mls import MlsGeometry, mls_position
 from . import guidance as gd
 from .approach_speed import approach_speed, trim_offset
 from .elevation_bias import ElevationBias
-from .filters import AxisFilter
+from .filters import _PACK, AxisFilter
 from .flare_control import FlareControl
 from .ground_effect_model import GroundEffectModel
 from .innovation_gate import GATE_SIGMA, MEAS_LIMITS, InnovationGate, implausible
@@ -37,6 +37,8 @@ from .kinematics import Kinematics
 from .qbar_schedule import DynamicPressureSchedule
 from .saturation_gain import SaturationGain
 from .turbulence_level import TurbulenceLevel
+
+_frombuffer = np.frombuffer
 
 GAINS_FILE = "autopilot_gains.json"
 #: m: the most height above the flare path at its engagement the law corrects by itself
@@ -168,10 +170,11 @@ def _dot6(c: tuple, w: list) -> float:
     return c0 * w0 + c1 * w1 + c2 * w2 + c3 * w3 + c4 * w4 + c5 * w5
 
 
-def _floats(values: list) -> np.ndarray:
-    """The array of a list of floats: np.fromiter with its length skips np.array's type
-    discovery (1.3 against 2.5 us for the law's 39 values, numpy 2.4), the same values."""
-    return np.fromiter(values, float, len(values))
+def _floats(*values) -> np.ndarray:
+    """The array of the floats given: packed as native doubles and read by np.frombuffer (the
+    same bits; as the filters' products, filters._PACK). Cheaper than np.fromiter on a list
+    (which skipped np.array's type discovery): no list is built, struct converts in C."""
+    return _frombuffer(_PACK[len(values)](*values))
 
 
 class _StateMemo:
@@ -356,10 +359,12 @@ class Autopilot:
         self.vert_mode = gd.VERT_ARMED
         self.radar_mode = False            # MLS elevation replaced by the radar altimeter
         self.gain_set = "approach"
-        self.u_lat = np.zeros(2)           # command applied over the current sample
-        self.u_lat_prev = np.zeros(2)      # the one before (the accelerometers see it)
-        self.u_lon = np.zeros(3)
-        self.u_lon_prev = np.zeros(3)
+        # the commands as lists of Python floats: the filters' products pack them, _limit and
+        # outputs() read them (an array each way cost a np.array and a tolist per command)
+        self.u_lat = [0.0, 0.0]            # command applied over the current sample
+        self.u_lat_prev = [0.0, 0.0]       # the one before (the accelerometers see it)
+        self.u_lon = [0.0, 0.0, 0.0]
+        self.u_lon_prev = [0.0, 0.0, 0.0]
         self.t_engage_lat = math.nan
         self.t_engage_vert = math.nan
         self.gs_e0 = 0.0                   # height below the glideslope at capture (m)
@@ -414,10 +419,6 @@ class Autopilot:
     def g(self) -> dict:
         return self._g.value
 
-    def _winds(self, Xl, Xo) -> tuple[float, float]:
-        entry = self._state_memo(Xl, Xo)            # (its lists: float(X[i]), cheaper)
-        return entry.xo[self._i_wx], entry.xl[self._i_wy]
-
     def _state_memo(self, Xl, Xo) -> "_StateMemo":
         """What the step running has worked out of the state (Xl, Xo), made on first sight (a
         fresh one outside a step: a caller may then have changed a state in place). The
@@ -463,9 +464,18 @@ class Autopilot:
         return self.ground_effect.forcing(-xo[5] * U0, xl[0], self.theta0 + xo[0], self.alpha0 + xo[2] + xi_o[1],
                                           U0 * (1.0 + xo[1] + xi_o[0]), self._ge_kappa, self._ge_qad)
 
-    def _eta(self, Xl, Xo):
-        entry = self._state_memo(Xl, Xo)
-        xl, xo = entry.xl, entry.xo                 # (_winds, on Python floats)
+    def _eta(self, Xl, Xo, new: bool | tuple = False):
+        """eta of the state (Xl, Xo), its ground-effect forcing and velocity kept in its memo
+        entry. new: a state the running step has just made (no entry yet, the look-up skipped;
+        the entry goes first in the memo, where step reads the last one), or its lists if the
+        caller made them (advance_half's state: the filters keep no list of it)."""
+        if new:
+            xl, xo = (self.lat.floats(Xl), self.lon.floats(Xo)) if new is True else new
+            entry = _StateMemo(Xl, Xo, xl, xo)
+            self._memo.insert(0, entry)
+        else:
+            entry = self._state_memo(Xl, Xo)
+        xl, xo = entry.xl, entry.xo                 # (the steady-wind states, as Python floats)
         e_l, e_o, xi_l, xi_o, entry.vel = self.kin.eta_and_velocity(xl[:7], xo[:9], xo[self._i_wx], xl[self._i_wy])
         entry.ge_xi = xi_o
         if xo[5] > self._ge_z_min:
@@ -576,7 +586,7 @@ class Autopilot:
         # of floats or an array, eta3's rows a slice if they are consecutive (a comprehension is a call)
         span = self._eq_span
         rows = eta3[span[0]:span[1]] if span is not None else [eta3[i] for i in self.eq_rows]
-        return self._eq_fused.dot(_floats([hdot6, u_d, *W, *rows]))
+        return self._eq_fused.dot(_floats(hdot6, u_d, *W, *rows))
 
     # ---- preprocessing ------------------------------------------------------------------
 
@@ -727,18 +737,17 @@ class Autopilot:
         self.gain_set = self._select_gain_set(h_est, radar_ok, el_ok)
         yl, ml, yo, mo = self._measurements(v, ok, h_est, xo_pred)
         self._warn_inputs(ok, self.lat.used["approach"], self.lon.used[self.gain_set])
-        # the commands (arrays) as Python floats for the filters' products (AxisFilter: unpacking
-        # an array's numpy scalars costs more than its tolist)
-        ul, ul_prev, uo, uo_prev = self.u_lat.tolist(), self.u_lat_prev.tolist(), \
-            self.u_lon.tolist(), self.u_lon_prev.tolist()
+        # the commands, lists of Python floats, for the filters' products (AxisFilter: unpacking
+        # an array's numpy scalars costs more than floats)
+        ul, ul_prev, uo, uo_prev = self.u_lat, self.u_lat_prev, self.u_lon, self.u_lon_prev
         Xl = self.lat.update(yl, ml, ul_prev, "approach")
         Xo = self.lon.update(yo, mo, uo_prev, self.gain_set)
         lat_gate, lon_gate = self.lat.gate, self.lon.gate
         if lat_gate.events or lon_gate.events:      # (else neither has anything to report)
             self.warnings += lat_gate.report(self.t, v) + lon_gate.report(self.t, v)
-        eta_lat, eta_lon, _, _ = self._eta(Xl, Xo)
+        eta_lat, eta_lon, _, _ = self._eta(Xl, Xo, True)   # (update's X-_k: a new array)
         # guidance on the filtered estimates of this sample
-        self._modes(Xl, Xo)
+        self._modes(Xl, Xo, self._memo[0])  # (X-_k's entry, from its _eta just above)
         if self.lat_mode == gd.LAT_ARMED and not math.isfinite(self.psi_hold) and \
                 self.params["hold_while_armed"] and self.t - self.t_init >= HOLD_DELAY:
             # a real autopilot flies the intercept heading (HDG hold, localizer armed) until
@@ -759,12 +768,12 @@ class Autopilot:
         hold = bool(self.params["outputs_at_step_end"])
         Xl1 = self.lat.predict(ul, eta_lat, ul_prev if hold else None)
         Xo1 = self.lon.predict(uo, eta_lon, uo_prev if hold else None)
-        self.eta_pred = self._eta(Xl1, Xo1)
+        self.eta_pred = self._eta(Xl1, Xo1, True)
         # the state when the new command starts to act: s_k+1, or s_k+1 + T/2
         if hold:
             XlA = self.lat.advance_half(Xl1, ul, self.eta_pred[0])
             XoA = self.lon.advance_half(Xo1, uo, self.eta_pred[1])
-            eta_next, self.eta_pred = self.eta_pred, self._eta(XlA, XoA)
+            eta_next, self.eta_pred = self.eta_pred, self._eta(XlA, XoA, (XlA.tolist(), XoA.tolist()))
             t_app = self.t + 1.5 * T
         else:
             XlA, XoA, eta_next, t_app = Xl1, Xo1, self.eta_pred, self.t + T
@@ -775,7 +784,7 @@ class Autopilot:
         # the command, from the prediction (eq 109), as Python floats (the products with
         # k_qbar are numpy's element-wise ones, the same IEEE multiplications)
         k = self.k_qbar
-        entry = self._state_memo(XlA, XoA)  # (the laws', the limits' and the outputs' state: one look-up)
+        entry = self._memo[0]               # (X_out's, from its _eta: the laws', the limits' and the outputs' state)
         u_lat_next = [0.0, 0.0]
         u_lon_next = [0.0, 0.0, 0.0]
         if self.lat_mode != gd.LAT_ARMED or math.isfinite(self.psi_hold):
@@ -787,7 +796,8 @@ class Autopilot:
             u_lon_next = [self.elevator_gain.apply(ele * k), stab * k, thr]
         self.eta_pred = eta_next             # the next sample's pseudo-measurements use it
         if commands is not None:
-            u_lat_next, u_lon_next = np.asarray(commands[0], float), np.asarray(commands[1], float)
+            u_lat_next = np.asarray(commands[0], float).tolist()
+            u_lon_next = np.asarray(commands[1], float).tolist()
         else:
             u_lat_next, u_lon_next = self._limit(u_lat_next, u_lon_next, XlA, XoA, entry)
         self.u_lat_prev, self.u_lat = self.u_lat, u_lat_next
@@ -819,26 +829,28 @@ class Autopilot:
         and the state its command is computed at: each is computed once per step
         (_state_memo)."""
         entry = self._state_memo(Xl, Xo)
-        if entry.est is None:
-            entry.est = self._estimates_of(entry)
-        return entry.est
+        return entry.est or self._estimates_of(entry)
 
     def _estimates_of(self, entry: "_StateMemo") -> dict:
         """From the state's lists and its velocity / U0 as Kinematics.eta_and_velocity
-        computed it (velocity()'s bits), if _eta has seen the state."""
+        computed it (velocity()'s bits), if _eta has seen the state; kept in the entry
+        (`entry.est or self._estimates_of(entry)`: the step's callers that have the entry)."""
         U0 = self.U0
         xl, xo, vel = entry.xl, entry.xo, entry.vel
         phi, psi, beta = xl[0], xl[1], xl[2]
         thp, up, al = xo[0], xo[1], xo[2]
         theta = self.theta0 + thp
         xd, yd, zd = vel if vel is not None else self.kin.velocity(phi, theta, psi, up, beta, al)
-        return {"x": xo[4] * U0, "y": xl[5] * U0, "h": -xo[5] * U0, "vx": xd * U0,
-                "vy": yd * U0, "vz": zd * U0, "phi": phi, "theta": theta, "psi": psi, "beta": beta,
-                "alpha": al, "u": up, "gamma": math.atan2(-zd, math.hypot(xd, yd))}
+        entry.est = e = {"x": xo[4] * U0, "y": xl[5] * U0, "h": -xo[5] * U0, "vx": xd * U0,
+                         "vy": yd * U0, "vz": zd * U0, "phi": phi, "theta": theta, "psi": psi,
+                         "beta": beta, "alpha": al, "u": up, "gamma": math.atan2(-zd, math.hypot(xd, yd))}
+        return e
 
-    def _modes(self, Xl, Xo) -> None:
+    def _modes(self, Xl, Xo, entry: "_StateMemo | None" = None) -> None:
+        """The mode logic on the state (Xl, Xo) and a note for each mode change. `entry`: the
+        state's memo entry, if the caller has it (step)."""
         old = (self.lat_mode, self.vert_mode)
-        self._mode_logic(Xl, Xo)
+        self._mode_logic(Xl, Xo, entry)
         if (self.lat_mode, self.vert_mode) != old:
             e = self._estimates(Xl, Xo)
             for new, was, names in ((self.lat_mode, old[0], gd.LAT_MODE_NAMES),
@@ -847,14 +859,17 @@ class Autopilot:
                     self.notes.append(f"t = {self.t:.2f} s: {names[new]} (x {e['x']:.0f} m, y {e['y']:.1f} m, "
                                       f"height {e['h']:.1f} m)")
 
-    def _mode_logic(self, Xl, Xo) -> None:
-        e = self._estimates(Xl, Xo)
+    def _mode_logic(self, Xl, Xo, entry: "_StateMemo | None") -> None:
+        if entry is None:
+            entry = self._state_memo(Xl, Xo)
+        e = entry.est or self._estimates_of(entry)
+        xl, xo = entry.xl, entry.xo
         p = self.params
         t = self.t
         if self.lat_mode == gd.LAT_ARMED:
             # eq 111 on the yaw error of eq 109, psi - z2: the heading relative to the crab
             # heading the law would hold (0 in still air)
-            wx, wy = self._winds(Xl, Xo)
+            wx, wy = xo[self._i_wx], xl[self._i_wy]     # (the steady-wind states)
             psi_crab, _ = self._crab(e, wx, wy)
             psi_rel = e["psi"] - psi_crab
             bank = float(p["localizer_capture_bank"])
@@ -911,7 +926,7 @@ class Autopilot:
             if abs(below) < 1.0 and abs(e["vz"] - e["vx"] * self.tan_gs) < 0.3:
                 self.vert_mode = gd.VERT_GS_TRACK
         if self.turb.active and self.vert_mode == gd.VERT_GS_TRACK:
-            self.turb.update(float(Xo[self._i_w1]))
+            self.turb.update(xo[self._i_w1])       # (float(Xo[i]): the list's value)
         if self.vert_mode in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK) and e["h"] <= self.turb.flare_height(p["flare_height"]):
             self.vert_mode = gd.VERT_FLARE
             self.t_flare = t
@@ -1121,8 +1136,8 @@ class Autopilot:
         """The desired lateral state z and its rate zdot (lists of floats; the law takes zeta =
         zdot - A z from them, _fused_law), at the state (Xl, Xo) whose memo entry is `entry`
         (the law's one look-up: estimates, winds and state lists)."""
-        e = entry.est or self._estimates(Xl, Xo)
-        wx, wy = entry.xo[self._i_wx], entry.xl[self._i_wy]     # (_winds)
+        e = entry.est or self._estimates_of(entry)
+        wx, wy = entry.xo[self._i_wx], entry.xl[self._i_wy]     # (the steady-wind states)
         if self.lat_mode == gd.LAT_ARMED:
             # heading hold: wings level at the held heading; neither the lateral position
             # nor the sideslip is a goal yet (their desired values move with the estimates,
@@ -1158,7 +1173,7 @@ class Autopilot:
         """Desired path of the 3D longitudinal law: (z, zdot) of eqs 114-121 (lists of floats;
         the law takes zeta = zdot - Az z from them, _fused_law), at the state (Xl, Xo) whose
         memo entry is `entry`."""
-        e = entry.est or self._estimates(Xl, Xo)
+        e = entry.est or self._estimates_of(entry)
         U0 = self.U0
         x, xdot = e["x"], e["vx"]
         vm = self.vert_mode
@@ -1242,7 +1257,7 @@ class Autopilot:
         A z, as one product (_fused_law) on [x; W; z; zdot; eta; 1] (lists of floats). What z,
         zdot and eta hold, in which mode, is the law's (above); only the products are fused
         here."""
-        return self._law_fused[axis].dot(_floats([*x, *W, *z, *zdot, *eta, 1.0]))
+        return self._law_fused[axis].dot(_floats(*x, *W, *z, *zdot, *eta, 1.0))
 
     def _longitudinal_law(self, t, Xl, Xo, entry: "_StateMemo") -> np.ndarray:
         z, zdot = self._vertical_path(t, Xl, Xo, entry)
@@ -1298,8 +1313,8 @@ class Autopilot:
 
     def _limit(self, ul, uo, Xl, Xo, entry: "_StateMemo | None" = None):
         """Actuator limits, applied to the commands before the filters see them (so the
-        filters' actuator states follow what the aircraft does). `entry`: the state's memo
-        entry, if the caller has it (step)."""
+        filters' actuator states follow what the aircraft does); returns lists of floats.
+        `entry`: the state's memo entry, if the caller has it (step)."""
         T = self.T
         (ail_max, rud_max, rud_rate, ele_min, ele_max, stab_0, stab_min, stab_max, stab_rate,
          thr_0, thr_min, thr_max, thr_rate) = self._limits
@@ -1315,14 +1330,14 @@ class Autopilot:
         stab = _rate_within(stab, stab_rate, stab_min - ds, stab_max - ds, T)
         th = self._throttle_lever(entry)
         thr = _rate_within(thr, thr_rate, thr_min - th, thr_max - th, T)
-        return np.array([ail, rud]), np.array([ele, stab, thr])
+        return [ail, rud], [ele, stab, thr]
 
     # ---- outputs ------------------------------------------------------------------------
 
     def outputs(self, entry: "_StateMemo | None" = None) -> dict:
         """The command and estimate outputs of the last step, by FMU output name. `entry`: the
         memo entry of X_out, if the caller has it (step)."""
-        (ail, rud), (ele, stab, thr) = self.u_lat.tolist(), self.u_lon.tolist()
+        (ail, rud), (ele, stab, thr) = self.u_lat, self.u_lon
         lat_mode, vert_mode = self.lat_mode, self.vert_mode
         o = {"aileron_cmd": ail, "rudder_rate_cmd": rud,
              "elevator_cmd": ele, "stabilizer_rate_cmd": stab,
@@ -1351,13 +1366,13 @@ class Autopilot:
             _, _, xi_l, xi_o = self._eta(Xl, Xo)
         if entry is None:
             entry = self._state_memo(Xl, Xo)
-        e = entry.est or self._estimates(Xl, Xo)
+        e = entry.est or self._estimates_of(entry)
         # the states as Python floats, read by index (tolist is one C call; reading numpy
         # scalars one by one cost more than the arithmetic): the same values as float(X[i])
         xl, xo = entry.xl, entry.xo
         c = self._pre
         U0 = self.U0
-        wx, wy = xo[self._i_wx], xl[self._i_wy]     # (_winds)
+        wx, wy = xo[self._i_wx], xl[self._i_wy]     # (the steady-wind states)
         ca, sa = c.ca, c.sa
         beta_a = c.beta_aero(xl, xi_l[0])
         u_a = e["u"] + self._wind_u(entry) + xi_o[0]
