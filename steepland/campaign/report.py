@@ -38,6 +38,8 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from steepland_aircraft.vehicle import CONTACT_AIRFRAME, CONTACT_MAIN_GEAR, CONTACT_NOSE_GEAR
+
 from . import weighted_risk
 from .spec import CampaignError
 from .store import read_manifest, read_runs
@@ -414,9 +416,8 @@ def worst_landings(crit: dict, runs: np.ndarray, params_json: list[str], count: 
     return out
 
 
-#: the aircraft FMU's td_contact: which part met the runway plane first (fmus/aircraft/vehicle.py)
-CONTACT_MAIN_GEAR = 1
-CONTACT_NAMES = {CONTACT_MAIN_GEAR: "main gear", 2: "nose gear", 3: "airframe"}
+#: the aircraft FMU's td_contact, by name: which part met the runway plane first
+CONTACT_NAMES = {CONTACT_MAIN_GEAR: "main gear", CONTACT_NOSE_GEAR: "nose gear", CONTACT_AIRFRAME: "airframe"}
 
 
 def ground_impacts(runs: np.ndarray, td: dict, x_thr: np.ndarray) -> list[dict] | None:
