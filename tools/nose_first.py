@@ -19,14 +19,16 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tools"))
+
+from replay_runs import BOX, THRESHOLD  # noqa: E402
 
 from steepland.campaign.replay import loop_scenario  # noqa: E402
 from steepland.campaign.spec import ResolvedCampaign, load  # noqa: E402
 from steepland.cosim.closed_loop import fly  # noqa: E402
 from steepland_autopilot.autopilot import load_gains  # noqa: E402
 
-THRESHOLD = 304.8   # m: the threshold before the GPIP (campaigns/robustness.toml [report])
-LONG_M, HARD = 823.0, 3.05
+LONG_M, HARD = BOX["long_m"], BOX["sink_rate_max"]   # m past the threshold, m/s
 
 
 def pick(report: str, nose_first: bool, n_random: int, levels: set[int], seed: int) -> list[int]:
