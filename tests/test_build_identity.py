@@ -196,6 +196,9 @@ gains keys, absent: off): the gains file and the touchdown unchanged.
 The autopilot's for issue 11 (session 24, branch `s24-nose`, docs/autopilot.md 8.13): the final
 segment's pitch-attitude floor (flare_control.pitch_floor, four new gains keys, its gain 0: off):
 the touchdown unchanged.
+The autopilot's for issue 11 item 5 (session 25, branch `s25-wind`, docs/autopilot.md 7.14): the
+glideslope's gust feed-forward (glideslope_gust.py, two new gains keys, its factor 0: off): the
+touchdown unchanged.
 """
 
 from __future__ import annotations
@@ -212,7 +215,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
-    "autopilot": "f6a2fcb83f9ffb84c19d194eaeab4cc49bc1fd03b4d69bb371a36d95f62f52a6",
+    "autopilot": "7c75605a315c9678b8a703cc8cc118f14f5311839fc64b88d31c2b00b3eedab9",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

@@ -30,6 +30,7 @@ from .approach_speed import approach_speed, trim_offset
 from .elevation_bias import ElevationBias
 from .filters import _PACK, AxisFilter
 from .flare_control import FlareControl
+from .glideslope_gust import GlideslopeGust
 from .ground_effect_model import GroundEffectModel
 from .innovation_gate import GATE_SIGMA, MEAS_LIMITS, InnovationGate, implausible
 from .interface import ESTIMATE_OUTPUTS, MEAS_NAMES, PARAMETER_DEFAULTS
@@ -296,6 +297,7 @@ class Autopilot:
         self.decrab_tau, self.decrab_easy = gu["decrab_tau"], gu["decrab_easy_on"]
         self.bank_limit = gu["bank_limit"]
         self.flare_ctl = FlareControl(gu, self.T)
+        self.gs_gust = GlideslopeGust(gu, self.T)
         self.dHw_lon = _a(lg.get("Hw_optimal", lg["Hw"])) - _a(lg["Hw"])   # the gust feed-forward left out
 
         ac = g["aircraft"]
@@ -386,6 +388,7 @@ class Autopilot:
         self.t_init = math.nan             # when the filters started
         self.h_hold = 0.0
         self.flare_ctl.reset()
+        self.gs_gust.reset()
         self.turb.reset()
         self.flare = self._flare_nominal
         self.v_td = float(self.params["touchdown_sink_rate"])   # m/s: the flare path's end sink rate
@@ -1282,6 +1285,9 @@ class Autopilot:
         # turned it into a steady elevator and throttle rate (-0.18 rad, +0.32 rad/s at 48 t
         # on the path): the speed ran 8 m/s above V_app (x_trim3 in _fused_law's "lon")
         u = self._feedback("lon", x3, xo[9:15], z, zdot, eta)
+        du = self.gs_gust.command(self.vert_mode in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK), self.dHw_lon, Xo[9:15])
+        if du is not None:
+            u = u + du
         if self.vert_mode >= gd.VERT_FLARE:
             u = u + self.flare_ctl.gust_command(self.dHw_lon, Xo[9:15], self._flare_ground_effect(Xl, Xo))
             u[0] += self.long_elevator

@@ -258,6 +258,7 @@ def gains_dict(design: Design) -> dict:
                                          "flare_ground_effect_feedforward", "flare_gust_turbulence_factor",
                                          "flare_gust_turbulence_time_constant_s",
                                          "flare_ground_effect_time_constant_s",
+                                         "glideslope_gust_feedforward", "glideslope_gust_time_constant_s",
                                          *LONG_PROTECTION_KEYS, *FLARE_RATE_AND_FLOOR_KEYS, *PITCH_FLOOR_KEYS,
                                          *TURBULENCE_MARGIN_KEYS) if k in gd},
             "flare_touchdown_pitch_rise": float(gd["flare_touchdown_pitch_rise"]),
