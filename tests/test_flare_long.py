@@ -48,7 +48,10 @@ def test_the_protection_shortens_heavy_head_wind_floats_without_a_hard_touchdown
 # The final segment's touchdown-point loop (docs/autopilot.md sec. 8.10): level 1-3 runs of
 # main e2e1ea4's 2,000-run campaign that floated after the hand-over (in process on main
 # 512.4, 534.0 and 497.5 m past the GPIP; with the loop 504.1, 525.0 and 487.4 m), flown with
-# the loop (flare_final_steer, flare_final_follow_down) and without it.
+# the loop (flare_final_steer, flare_final_follow_down) and without it. Since session 25 the
+# protection's balloon watch (docs/autopilot.md sec. 8.14) latches 1231 0.6 s earlier with and
+# without the loop (in process, loop off / on: 482.2 / 476.5 m with the law before, 478.8 / 474.3 m
+# with the design): the loop is asked for at least 4 m.
 @pytest.mark.parametrize("run", [1092, 1167, 1231])
 def test_the_final_touchdown_point_loop_shortens_floats(robustness, run):
     params = robustness.parameters(run)
@@ -61,7 +64,7 @@ def test_the_final_touchdown_point_loop_shortens_floats(robustness, run):
     td_off = fly(loop_scenario(params), gains=off).touchdown
     td = fly(loop_scenario(params), gains=gains).touchdown
     assert td_off["happened"] and td["happened"]
-    assert td["x"] < td_off["x"] - 5.0, (td, td_off)
+    assert td["x"] < td_off["x"] - 4.0, (td, td_off)
     assert td["sink_rate"] < SINK_MAX, td
     assert 0.0 < math.degrees(td["theta"]) < PITCH_MAX_DEG, td
 
@@ -94,20 +97,50 @@ def test_the_air_path_pitch_rate_takes_the_wind_out_of_the_hand_over_height():
     assert ref - g["tail"][1] < 0.6 * (ref - g["tail"][0]), g              # tail wind: less low
 
 
-# The final segment's pitch floor (docs/autopilot.md sec. 8.13, committed off): landings of the
-# int24a 2,000-run campaign that met the runway nose gear first with the long-landing protection
-# latched (in process: 1060 level 3, -0.66 deg; 523 level 5, -3.21 deg and 3.20 m/s) land on the
-# main gear with a positive attitude with the floor on (+0.50 and +1.04 deg).
+def _old_law(gains: dict) -> dict:
+    """The design gains with session 25's two changes off (docs/autopilot.md sec. 8.14): the pitch
+    floor's gain 0 and the protection watching the final segment only."""
+    old = copy.deepcopy(gains)
+    old["guidance"]["flare_pitch_floor_elevator_deg_per_deg"] = 0.0
+    old["guidance"].pop("flare_long_protect_flare_climb_rate")
+    return old
+
+
+# The final segment's pitch floor and the protection's watch of a balloon on the flare path
+# (docs/autopilot.md secs. 8.13-8.14, on since session 25): landings of the int24a 2,000-run
+# campaign that met the runway nose gear first with the long-landing protection latched (in
+# process, the law before: 1060 level 3, -0.66 deg, 487.7 m past the GPIP; 523 level 5, -3.21 deg,
+# 3.20 m/s, 450.5 m) land on the main gear with a positive attitude with the design's law (+0.50
+# deg, 498.6 m; +1.05 deg, 1.31 m/s, 477.3 m), inside the long limit.
 @pytest.mark.parametrize("run", [1060, 523])
 def test_the_pitch_floor_turns_nose_first_landings_into_main_gear_ones(robustness, run):
     params = robustness.parameters(run)
     gains = load_gains()
-    assert gains["guidance"]["flare_pitch_floor_elevator_deg_per_deg"] == 0.0       # the design: off
-    on = copy.deepcopy(gains)
-    on["guidance"]["flare_pitch_floor_elevator_deg_per_deg"] = 2.0
-    td_off = fly(loop_scenario(params), gains=gains).touchdown
-    td_on = fly(loop_scenario(params), gains=on).touchdown
+    assert gains["guidance"]["flare_pitch_floor_elevator_deg_per_deg"] > 0.0        # the design: on
+    td_off = fly(loop_scenario(params), gains=_old_law(gains)).touchdown
+    td_on = fly(loop_scenario(params), gains=gains).touchdown
     assert td_off["happened"] and td_on["happened"]
     assert td_off["contact"] == 2 and td_off["theta"] < 0.0, td_off                 # nose gear first
     assert td_on["contact"] == 1 and td_on["theta"] > 0.0, td_on                    # main gear first
     assert td_on["sink_rate"] < SINK_MAX, td_on
+    assert td_on["x"] < LONG_MAX, td_on                                            # and not long
+
+
+# The balloon watch alone (sec. 8.14): level-5 runs of the int24a campaign that nearly touched,
+# were lifted 1-2 m by a gust on the flare path's end and, latched only at the hand-over, met the
+# runway nose gear first and long with the floor on (in process: 165 858.1 m past the threshold,
+# -1.89 deg; 371 916.3 m, -2.15 deg). Latched in the climb they land on the main gear (739.9 m,
+# +3.36 deg; 742.7 m, +3.57 deg), inside the long limit and below 3.05 m/s.
+@pytest.mark.parametrize("run", [165, 371])
+def test_watching_a_balloon_on_the_flare_path_lands_it_shorter_on_the_main_gear(robustness, run):
+    params = robustness.parameters(run)
+    assert params["wind.turbulence_level"] == 5
+    gains = load_gains()
+    final_only = copy.deepcopy(gains)
+    final_only["guidance"].pop("flare_long_protect_flare_climb_rate")
+    td_off = fly(loop_scenario(params), gains=final_only).touchdown
+    td_on = fly(loop_scenario(params), gains=gains).touchdown
+    assert td_off["happened"] and td_on["happened"]
+    assert td_off["contact"] == 2 and td_off["x"] > LONG_MAX, td_off                # nose first, long
+    assert td_on["contact"] == 1 and td_on["theta"] > 0.0, td_on
+    assert td_on["x"] < LONG_MAX - 50.0 and td_on["sink_rate"] < SINK_MAX, td_on

@@ -3,7 +3,7 @@ gear, airframe), pitch, sink rate and touchdown point, with design parameters ov
 the measurement of docs/autopilot.md sec. 8.13 (nose-first touchdowns).
 
     python tools/nose_first.py --runs 42 109 --set flare_long_protect_x=0 --csv out.csv
-    python tools/nose_first.py --report touchdowns.csv --nose-first --random 60 --levels 4 5
+    python tools/nose_first.py --report touchdowns.csv --nose-first --long --random 60 --levels 4 5
 """
 
 from __future__ import annotations
@@ -31,14 +31,20 @@ from steepland_autopilot.autopilot import load_gains  # noqa: E402
 LONG_M, HARD = BOX["long_m"], BOX["sink_rate_max"]   # m past the threshold, m/s
 
 
-def pick(report: str, nose_first: bool, n_random: int, levels: set[int], seed: int) -> list[int]:
+def pick(report: str, nose_first: bool, n_random: int, levels: set[int], seed: int, long: bool = False) -> list[int]:
+    """The runs of the campaign report: its nose- or airframe-first ones, its long ones (the
+    gear's td_x_rwy, m past the GPIP, beyond the long limit), and n_random level-`levels`
+    main-gear ones drawn with random.Random(seed); each run once, in that order."""
     rows = list(csv.DictReader(open(report, newline="")))
     nose = [int(r["run"]) for r in rows if r["td_contact"] in ("2", "3")]
     out = nose if nose_first else []
+    if long:
+        out = out + [int(r["run"]) for r in rows if r["status"] == "ok" and r["landed"] == "true"
+                     and float(r["td_x_rwy"]) + THRESHOLD > LONG_M and int(r["run"]) not in out]
     if n_random:
         pool = [int(r["run"]) for r in rows if r["status"] == "ok" and r["td_contact"] == "1"
                 and int(float(r["p.wind.turbulence_level"])) in levels]
-        out = out + sorted(random.Random(seed).sample(pool, n_random))
+        out = out + [run for run in sorted(random.Random(seed).sample(pool, n_random)) if run not in out]
     return out
 
 
@@ -64,13 +70,14 @@ def main() -> None:
     p.add_argument("--runs", type=int, nargs="*", default=[])
     p.add_argument("--report")
     p.add_argument("--nose-first", action="store_true")
+    p.add_argument("--long", action="store_true", help="the report's long landings too")
     p.add_argument("--random", type=int, default=0)
     p.add_argument("--levels", type=int, nargs="*", default=[4, 5])
     p.add_argument("--seed", type=int, default=24)
     p.add_argument("--set", nargs="*", default=[])
     p.add_argument("--csv")
     a = p.parse_args()
-    runs = list(a.runs) + (pick(a.report, a.nose_first, a.random, set(a.levels), a.seed) if a.report else [])
+    runs = list(a.runs) + (pick(a.report, a.nose_first, a.random, set(a.levels), a.seed, a.long) if a.report else [])
     gains = load_gains()
     guid = dict(gains["guidance"])
     for kv in a.set:

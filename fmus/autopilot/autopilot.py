@@ -945,10 +945,13 @@ class Autopilot:
             self._start_final(t, e)
         if self.vert_mode in (gd.VERT_FLARE, gd.VERT_FINAL):
             gear = self._gear_height(e)
-            # the long-landing protection watches the final segment only: on the flare path
-            # the sink rate falls with the path's own curvature, and a prediction from it
-            # fired in a third of Table 2's landings (docs/autopilot.md 8.8)
-            if self.vert_mode == gd.VERT_FINAL and not self.flare_ctl.long_protect and \
+            # the long-landing protection watches the final segment: on the flare path the
+            # sink rate falls with the path's own curvature, and a prediction from it fired in
+            # a third of Table 2's landings (docs/autopilot.md 8.8); there only a climb (a
+            # balloon) is watched, so that the latch comes before the float (sec. 8.14)
+            watch = self.vert_mode == gd.VERT_FINAL or (self.vert_mode == gd.VERT_FLARE and -e["vz"] > self.flare_ctl.long_climb
+                                                         and gear <= self.flare_ctl.long_climb_gear_height)
+            if watch and not self.flare_ctl.long_protect and \
                     self.flare_ctl.update_long_protection(e["x"] - self.flare_shift, gear, e["vz"], e["vx"]):
                 self.notes.append(f"t = {t:.2f} s: long-landing protection at x {e['x']:.1f} m, gear "
                                   f"{gear:.2f} m, sink {e['vz']:.2f} m/s, ground speed {e['vx']:.1f} m/s")

@@ -56,7 +56,10 @@ steepland/data/autopilot_design.toml [guidance]:
   nose-down share for the height above the command and the sink rate below the
   command's: at the capped approach speed heavy aircraft floated on the speed hold's
   60-80 kN, and the law alone answered a ramp metres below the aircraft with a degree or
-  two of elevator (docs/autopilot.md sec. 8.8);
+  two of elevator (docs/autopilot.md sec. 8.8); on the flare path it watches too while the
+  aircraft climbs faster than `flare_long_protect_flare_climb_rate` below
+  `flare_long_protect_flare_gear_height` (a balloon in MIL severe turbulence, latched there
+  0.1-5 s earlier than at the hand-over, sec. 8.14);
 * a pitch-attitude floor in the final segment (`pitch_floor`): below
   `flare_pitch_floor_gear_height` the protection's nose-down share is at most
   `flare_pitch_floor_elevator_deg_per_deg` times the estimated pitch's margin above
@@ -135,6 +138,11 @@ class FlareControl:
         self.long_gear_height = float(guidance.get("flare_long_protect_gear_height", 0.0))
         self.long_gear_height_min = float(guidance.get("flare_long_protect_gear_height_min", 0.0))
         self.long_sink_min = float(guidance.get("flare_long_protect_sink_min", 0.1))
+        # m/s of estimated climb above which, and m of gear height below which, the protection
+        # watches the flare path too (a balloon: a gust lifting the aircraft off the path's end;
+        # absent: the final segment only)
+        self.long_climb = float(guidance.get("flare_long_protect_flare_climb_rate", math.inf))
+        self.long_climb_gear_height = float(guidance.get("flare_long_protect_flare_gear_height", self.long_gear_height))
         self.long_lever = math.radians(float(guidance.get("flare_long_protect_lever_deg", 0.0)))
         self.long_sink_max = float(guidance.get("flare_long_protect_sink_rate_max", self.final_sink_max))
         # nose-down elevator once protected: rad per m above the height command and per m/s of

@@ -63,7 +63,8 @@ LONG_PROTECTION_KEYS = ("flare_long_protect_x", "flare_long_protect_gear_height"
                         "flare_long_protect_sink_min",
                         "flare_long_protect_lever_deg", "flare_long_protect_sink_rate_max",
                         "flare_long_protect_elevator_deg_per_m", "flare_long_protect_elevator_deg_per_mps",
-                        "flare_long_protect_elevator_max_deg")
+                        "flare_long_protect_elevator_max_deg", "flare_long_protect_flare_climb_rate",
+                        "flare_long_protect_flare_gear_height")
 #: optional flare entries of sec. 8.10: the air-path pitch rate's wind signal and the speed floor's latch
 FLARE_RATE_AND_FLOOR_KEYS = ("flare_pitch_rate_steady_wind", "flare_pitch_rate_wind_time_constant_s",
                       "flare_speed_floor_persistence_s")
