@@ -199,6 +199,10 @@ the touchdown unchanged.
 The autopilot's for issue 11 item 5 (session 25, branch `s25-wind`, docs/autopilot.md 7.14): the
 glideslope's gust feed-forward (glideslope_gust.py, two new gains keys, its factor 0: off): the
 touchdown unchanged.
+The autopilot's for issue 11 (session 25, branch `s25-protect`, docs/autopilot.md 8.14): the
+pitch floor on in the design (flare_pitch_floor_elevator_deg_per_deg 0 -> 2) and the long-landing
+protection watching a climb on the flare path (flare_long_protect_flare_climb_rate 0.3 m/s): the
+touchdown unchanged (neither acts in the default landing).
 """
 
 from __future__ import annotations
