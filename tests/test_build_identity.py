@@ -196,6 +196,10 @@ gains keys, absent: off): the gains file and the touchdown unchanged.
 The autopilot's for issue 11 (session 24, branch `s24-nose`, docs/autopilot.md 8.13): the final
 segment's pitch-attitude floor (flare_control.pitch_floor, four new gains keys, its gain 0: off):
 the touchdown unchanged.
+The autopilot's for issue 12 (session 25, branch `s25-md11`, docs/autopilot.md 7.13): the
+glideslope capture path's acceleration bounded (guidance.capture_plan) and the longitudinal
+law's first elevator command beyond the stops continued from the one before (a decaying offset):
+neither acts in the default landing, the touchdown unchanged.
 """
 
 from __future__ import annotations
@@ -212,7 +216,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
-    "autopilot": "f6a2fcb83f9ffb84c19d194eaeab4cc49bc1fd03b4d69bb371a36d95f62f52a6",
+    "autopilot": "5cbcdbd0e6b82d4bb564fdaa3ae3ede1b3a2bf260638239851fe78b993dc6f6b",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

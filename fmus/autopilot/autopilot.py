@@ -370,6 +370,11 @@ class Autopilot:
         self.gs_e0 = 0.0                   # height below the glideslope at capture (m)
         self.gs_e0dot = 0.0                # and its rate (m/s)
         self.gs_tau = 1.0
+        self.gs_plan = (0.0, 0.0, 0.0, 0.0, 1.0)  # the capture path's bounded-acceleration plan (gd.capture_plan)
+        # the longitudinal law's bumpless engagement (_engage_offset): the elevator command's
+        # offset at its first step (rad, before k_qbar) and that step's time
+        self.lon_bump, self.t_lon_bump = math.nan, math.nan
+        self.lon_flying = False       # the longitudinal law has computed a command
         self.loc_y0 = 0.0                  # lateral offset at localizer capture (m)
         self.loc_y0dot = 0.0               # and its rate (m/s)
         self.loc_tau = math.nan            # capture path time constant (NaN: no path)
@@ -920,6 +925,13 @@ class Autopilot:
                 self.gs_e0 = below
                 self.gs_e0dot = -e["vx"] * self.tan_gs + e["vz"]      # d(below)/dt
                 self.gs_tau = gd.capture_time_constant(self.gs_e0, self.gs_e0dot)
+                self.gs_plan = gd.capture_plan(self.gs_e0, self.gs_e0dot, self.gs_tau)
+                if self.gs_plan[0] > 0.0:
+                    self.notes.append(f"t = {t:.2f} s: glideslope capture path asks "
+                                      f"{gd.capture_accel0(self.gs_e0, self.gs_e0dot, self.gs_tau):+.2f} m/s^2 "
+                                      f"({self.gs_e0:.1f} m below, {self.gs_e0dot:+.2f} m/s): "
+                                      f"{self.gs_plan[1]:+.2f} m/s^2 for {self.gs_plan[0]:.1f} s first, then "
+                                      f"its time constant {self.gs_plan[4]:.1f} s")
             elif vm == gd.VERT_ARMED:
                 self.vert_mode = gd.VERT_ALT_HOLD
         elif vm == gd.VERT_GS_CAPTURE:
@@ -1186,7 +1198,8 @@ class Autopilot:
         elif vm in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK):
             # the glideslope, approached along the capture path: the height below it decays
             # from its value at engagement with the time constant chosen then
-            eb, ebdot = gd.capture_offset(t - self.t_engage_vert, self.gs_e0, self.gs_e0dot, self.gs_tau)
+            eb, ebdot = gd.bounded_capture_offset(t - self.t_engage_vert, self.gs_e0, self.gs_e0dot, self.gs_tau,
+                                                  self.gs_plan)
             h_d = -x * self.tan_gs - eb
             hdot_d = -xdot * self.tan_gs - ebdot
             gam = math.atan2(hdot_d, max(xdot, 1.0))          # the path's angle (eq 117)
@@ -1282,11 +1295,34 @@ class Autopilot:
         # turned it into a steady elevator and throttle rate (-0.18 rad, +0.32 rad/s at 48 t
         # on the path): the speed ran 8 m/s above V_app (x_trim3 in _fused_law's "lon")
         u = self._feedback("lon", x3, xo[9:15], z, zdot, eta)
+        u[0] += self._engage_offset(t, float(u[0]))
         if self.vert_mode >= gd.VERT_FLARE:
             u = u + self.flare_ctl.gust_command(self.dHw_lon, Xo[9:15], self._flare_ground_effect(Xl, Xo))
             u[0] += self.long_elevator
             u[2] = self.flare_ctl.throttle_rate(float(u[2]), self._throttle_lever(entry) - self.ac["throttle_min"])
         return u
+
+    def _engage_offset(self, t: float, ele: float) -> float:
+        """The elevator offset of the longitudinal law's bumpless engagement. When the law
+        starts to fly (the vertical mode out of "armed", whose commands are 0) and its first
+        elevator command lies beyond the elevator's stops, that command is continued from the
+        one before by an offset that decays with gd.ENGAGE_TAU: the MD-11's campaign run 122
+        (the airframe free before, both captures in one step) jumped to 3-5.5 times the stop
+        at once (docs/md11-data.md, session 25). A first command within the stops (every
+        Table 2 engagement) has none; the law's other outputs are rates (stabilizer, lever),
+        whose positions are continuous anyway."""
+        if not self.lon_flying:
+            self.lon_flying = True
+            k = self.k_qbar
+            if not self._limits[3] < ele * k < self._limits[4]:      # (ele_min, ele_max)
+                self.lon_bump, self.t_lon_bump = self.u_lon[0] / k - ele, t
+                self.notes.append(f"t = {self.t:.2f} s: longitudinal law engaged with the elevator command "
+                                  f"{math.degrees(ele * k):+.1f} deg beyond its stops: continued from "
+                                  f"{math.degrees(self.u_lon[0]):+.1f} deg (offset decaying in "
+                                  f"{gd.ENGAGE_TAU:.1f} s)")
+        if self.lon_bump != self.lon_bump:     # (NaN: none)
+            return 0.0
+        return self.lon_bump * math.exp(-(t - self.t_lon_bump) / gd.ENGAGE_TAU)
 
     def _flare_ground_effect(self, Xl, Xo) -> np.ndarray | None:
         """With the ground effect in the filter's model (which then no longer reads the

@@ -85,6 +85,89 @@ def capture_offset(t: float, e0: float, e0dot: float, tau: float) -> tuple[float
     return e, (b - (e0 + b * t) / tau) * f
 
 
+#: the largest vertical acceleration (m/s^2) the glideslope capture path may ask for, 0.1 g:
+#: a design choice (the localizer's path is bounded the same way, by its bank). Table 2's
+#: captures ask for less (their paths are unchanged); the MD-11's campaign run 122, engaged
+#: 16 m below the glideslope and climbing 4 m/s, asked for 5.2 m/s^2 (docs/md11-data.md,
+#: session 25)
+CAPTURE_ACCEL_MAX = 0.1 * 9.80665
+
+
+def capture_accel0(e0: float, e0dot: float, tau: float) -> float:
+    """The second derivative at t = 0 of capture_offset's path, (-2 e0dot tau - e0)/tau^2: the
+    vertical acceleration the path asks for at the engagement (its largest: the critically
+    damped path's acceleration decays from there)."""
+    return (-2.0 * e0dot * tau - e0) / (tau * tau)
+
+
+def _capture_accel_peak(e: float, edot: float, tau: float) -> float:
+    """The largest |acceleration| of capture_offset's path from (e, edot): e''(s) = (c0 + c1 s)
+    exp(-s/tau) has its value c0 at 0 and one extremum, c1 tau exp(-s*/tau) at s* = tau -
+    c0/c1 (when s* > 0)."""
+    b = edot + e / tau
+    c0, c1 = e / (tau * tau) - 2.0 * b / tau, b / (tau * tau)
+    peak = abs(c0)
+    if c1 != 0.0 and tau - c0 / c1 > 0.0:
+        peak = max(peak, abs(c1) * tau * math.exp(c0 / (c1 * tau) - 1.0))
+    return peak
+
+
+#: capture_plan's search for the switch: time steps (s) after the demand's return to the
+#: bound, and the tail's time constants, as multiples of the path's (beyond the first time the
+#: demand is within the bound, the critically damped path from there can still peak above it
+#: later, on the other side; a slower tail asks for less)
+CAPTURE_PLAN_STEP, CAPTURE_PLAN_STEPS = 0.05, 400
+CAPTURE_TAIL_RATIOS = (1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0)
+
+
+def capture_plan(e0: float, e0dot: float, tau: float,
+                 accel_max: float = CAPTURE_ACCEL_MAX) -> tuple[float, float, float, float, float]:
+    """The glideslope capture path planned at the engagement with its acceleration bounded,
+    as (t1, a, e1, e1dot, tau1): the height below the glideslope follows e0 + e0dot t + a t^2/2
+    (a constant acceleration +-accel_max in the direction the path asks) until t1, the first
+    time (on a CAPTURE_PLAN_STEP grid) from which capture_offset's critically damped path with
+    the time constant tau1 (the smallest of tau CAPTURE_TAIL_RATIOS that will do) never asks
+    for more than accel_max; from t1 on it is that path from (e1, e1dot). t1 = 0, tau1 = tau
+    (the path exactly capture_offset's from (e0, e0dot)) when tau's path from the engagement
+    never asks for more. No such switch within the search (none of the cases tested): the
+    demand's return to the bound, tau."""
+    g0 = capture_accel0(e0, e0dot, tau)
+    if _capture_accel_peak(e0, e0dot, tau) <= accel_max:
+        return 0.0, 0.0, e0, e0dot, tau
+    a = accel_max if g0 > 0.0 else -accel_max
+    # the demand's first return to the bound: s (demand(t) - a) = A t^2 + B t + C, a downward
+    # parabola, positive at 0 (when |g0| is beyond the bound), so one positive root
+    t1 = 0.0
+    if abs(g0) > accel_max:
+        s = 1.0 if g0 > 0.0 else -1.0
+        A = -accel_max / (2.0 * tau * tau)
+        B = s * (-2.0 * a / tau - e0dot / (tau * tau))
+        C = s * g0 - accel_max
+        t1 = (-B - math.sqrt(B * B - 4.0 * A * C)) / (2.0 * A)
+    for k in range(CAPTURE_PLAN_STEPS):
+        t = t1 + k * CAPTURE_PLAN_STEP
+        e, edot = e0 + e0dot * t + 0.5 * a * t * t, e0dot + a * t
+        for ratio in CAPTURE_TAIL_RATIOS:
+            if _capture_accel_peak(e, edot, ratio * tau) <= accel_max:
+                return t, a, e, edot, ratio * tau
+    return t1, a, e0 + e0dot * t1 + 0.5 * a * t1 * t1, e0dot + a * t1, tau
+
+
+def bounded_capture_offset(t: float, e0: float, e0dot: float, tau: float, plan: tuple) -> tuple[float, float]:
+    """(height below the glideslope, its rate) t seconds after the engagement of the path
+    capture_plan(e0, e0dot, tau) planned (`plan`)."""
+    t1, a, e1, e1dot, tau1 = plan
+    if t < t1:
+        return e0 + e0dot * t + 0.5 * a * t * t, e0dot + a * t
+    return capture_offset(t - t1, e1, e1dot, tau1)
+
+
+#: the time constant (s) of the elevator offset that continues the longitudinal law's first
+#: command from the one before when that first command lies beyond the stops (the bumpless
+#: engagement, docs/autopilot.md 7.13)
+ENGAGE_TAU = 2.0
+
+
 #: the bank angle the localizer capture path may ask for (a coordinated turn at the
 #: approach speed): airline autopilots fly the localizer capture within 25-30 deg of bank
 #: and the issue counts 30 deg as lost; 15 deg leaves the law room for the turbulence
