@@ -216,7 +216,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
-    "autopilot": "5cbcdbd0e6b82d4bb564fdaa3ae3ede1b3a2bf260638239851fe78b993dc6f6b",
+    "autopilot": "fbf33efa62259b955fd3065c7425f6e46cc2a92eec0309a782411b7a07e2fa09",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

@@ -293,6 +293,9 @@ class Autopilot:
         self._eq_fused = np.hstack([Mi[:, 3:4], -(Mi @ self.eq_a_u)[:, None], -(Mi @ self.eq_DCw), -Mi])
         self.ratio_loc = gu["eq111_ratio"]
         self.ratio_gs = gu["gs_capture_ratio"]
+        # the capture path's acceleration bound (m/s^2): the design's, else the guidance default
+        self.gs_accel_max = (gu["gs_capture_accel_max_g"] * self.kin.g if "gs_capture_accel_max_g" in gu
+                             else gd.CAPTURE_ACCEL_MAX)
         self.decrab_tau, self.decrab_easy = gu["decrab_tau"], gu["decrab_easy_on"]
         self.bank_limit = gu["bank_limit"]
         self.flare_ctl = FlareControl(gu, self.T)
@@ -925,7 +928,7 @@ class Autopilot:
                 self.gs_e0 = below
                 self.gs_e0dot = -e["vx"] * self.tan_gs + e["vz"]      # d(below)/dt
                 self.gs_tau = gd.capture_time_constant(self.gs_e0, self.gs_e0dot)
-                self.gs_plan = gd.capture_plan(self.gs_e0, self.gs_e0dot, self.gs_tau)
+                self.gs_plan = gd.capture_plan(self.gs_e0, self.gs_e0dot, self.gs_tau, self.gs_accel_max)
                 if self.gs_plan[0] > 0.0:
                     self.notes.append(f"t = {t:.2f} s: glideslope capture path asks "
                                       f"{gd.capture_accel0(self.gs_e0, self.gs_e0dot, self.gs_tau):+.2f} m/s^2 "

@@ -85,12 +85,12 @@ def capture_offset(t: float, e0: float, e0dot: float, tau: float) -> tuple[float
     return e, (b - (e0 + b * t) / tau) * f
 
 
-#: the largest vertical acceleration (m/s^2) the glideslope capture path may ask for, 0.1 g:
-#: a design choice (the localizer's path is bounded the same way, by its bank). Table 2's
-#: captures ask for less (their paths are unchanged); the MD-11's campaign run 122, engaged
-#: 16 m below the glideslope and climbing 4 m/s, asked for 5.2 m/s^2 (docs/md11-data.md,
-#: session 25)
-CAPTURE_ACCEL_MAX = 0.1 * 9.80665
+#: the largest vertical acceleration (m/s^2) the glideslope capture path may ask for, 0.2 g: a
+#: design choice, just above what the B-737's 100 Table 2 captures ask (at most 1.88 m/s^2, row
+#: 9 seed 2, high turbulence; 13 of them above 0.1 g), so that the paths the law was validated
+#: on are unchanged, and below half of what the MD-11's campaign run 122 asked (4.19 m/s^2,
+#: engaged 21.5 m below the glideslope closing at 9.9 m/s; docs/autopilot.md 7.13)
+CAPTURE_ACCEL_MAX = 0.2 * 9.80665
 
 
 def capture_accel0(e0: float, e0dot: float, tau: float) -> float:

@@ -72,6 +72,9 @@ PITCH_FLOOR_KEYS = ("flare_pitch_floor_deg", "flare_pitch_floor_gear_height", "f
                     "flare_pitch_floor_elevator_max_deg")
 #: optional flare entries of sec. 8.12: the landing's margins for the turbulence measured on the glideslope
 #: (fmus/autopilot/turbulence_level.py)
+#: optional entry of sec. 7.13: the glideslope capture path's acceleration bound (g; absent: the
+#: autopilot's guidance.CAPTURE_ACCEL_MAX)
+CAPTURE_BOUND_KEYS = ("gs_capture_accel_max_g",)
 TURBULENCE_MARGIN_KEYS = ("flare_turbulence_rms_low", "flare_turbulence_rms_high", "flare_turbulence_sink_cut",
                           "flare_turbulence_height_rise", "flare_turbulence_aim_shift")
 
@@ -259,7 +262,7 @@ def gains_dict(design: Design) -> dict:
                                          "flare_gust_turbulence_time_constant_s",
                                          "flare_ground_effect_time_constant_s",
                                          *LONG_PROTECTION_KEYS, *FLARE_RATE_AND_FLOOR_KEYS, *PITCH_FLOOR_KEYS,
-                                         *TURBULENCE_MARGIN_KEYS) if k in gd},
+                                         *TURBULENCE_MARGIN_KEYS, *CAPTURE_BOUND_KEYS) if k in gd},
             "flare_touchdown_pitch_rise": float(gd["flare_touchdown_pitch_rise"]),
             "decrab_tau": float(gd["decrab_tau"]), "decrab_easy_on": float(gd["decrab_easy_on"]),
             "bank_limit": math.radians(float(gd["bank_limit_deg"])),
