@@ -99,7 +99,8 @@ def test_the_md11_autopilot_is_designed_by_the_pipeline_and_stable():
     # no hand tuning: the default configuration's weights; md11_design.toml beside the data
     # gives only the MD-11's measured touchdown pitch rise and the ground-effect model's
     # feed-forward shares, measured on its campaign (docs/md11-data.md, docs/autopilot.md 8.7),
-    # and the B-737's final-segment touchdown-point loop off (docs/md11-data.md, session 22)
+    # and the B-737's final-segment touchdown-point loop off (docs/md11-data.md, session 22),
+    # and its glideslope capture path's acceleration bound (docs/autopilot.md 7.13, session 25)
     import tomllib
 
     from steepland.design.pipeline import DEFAULT_CONFIG
@@ -110,7 +111,8 @@ def test_the_md11_autopilot_is_designed_by_the_pipeline_and_stable():
     assert over == {"guidance": {"flare_touchdown_pitch_rise": 0.109,
                                  "flare_ground_effect_feedforward": 2.0,
                                  "flare_gust_turbulence_factor": 0.5,
-                                 "flare_final_steer": 0.0, "flare_final_follow_down": 0.0},
+                                 "flare_final_steer": 0.0, "flare_final_follow_down": 0.0,
+                                 "gs_capture_accel_max_g": 0.1},
                     "longitudinal": {"filter": {"ground_effect_scale": 1.0}}}
     assert g["ground_effect"]["scale"] == 1.0
     assert g["guidance"]["flare_touchdown_pitch_rise"] == 0.109
