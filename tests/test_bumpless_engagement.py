@@ -112,15 +112,17 @@ def test_md11_run_122_engages_without_a_step_in_the_elevator(monkeypatch):
 
 
 def test_the_bound_is_the_aircraft_designs():
-    """The MD-11's design file bounds its capture path at 0.1 g (gs_capture_accel_max_g); the
-    B-737's has no entry and flies the autopilot's default, 0.2 g, above every Table 2 capture's
-    demand (docs/autopilot.md 7.13)."""
+    """The MD-11's design file bounds its capture path at 0.1 g (gs_capture_accel_max_g) and sets
+    the bumpless engagement's 2 s; the B-737's has neither: the autopilot's default bound, 0.2 g,
+    above every Table 2 capture's demand, and no offset (docs/autopilot.md 7.13)."""
     from steepland.design.pipeline import gains_dict, run_design
     from steepland_autopilot.autopilot import Autopilot, load_gains
 
     md11 = gains_dict(run_design(aircraft="md11"))
     assert md11["guidance"]["gs_capture_accel_max_g"] == 0.1
     assert Autopilot(md11).gs_accel_max == pytest.approx(0.1 * 9.80665, rel=1e-3)
+    assert Autopilot(md11).engage_tau == 2.0
     b737 = load_gains()
     assert "gs_capture_accel_max_g" not in b737["guidance"]
     assert Autopilot(b737).gs_accel_max == gd.CAPTURE_ACCEL_MAX == 0.2 * 9.80665
+    assert Autopilot(b737).engage_tau == 0.0      # (no bumpless offset: main's engagement)

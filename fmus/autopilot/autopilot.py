@@ -296,6 +296,8 @@ class Autopilot:
         # the capture path's acceleration bound (m/s^2): the design's, else the guidance default
         self.gs_accel_max = (gu["gs_capture_accel_max_g"] * self.kin.g if "gs_capture_accel_max_g" in gu
                              else gd.CAPTURE_ACCEL_MAX)
+        # the bumpless engagement's time constant (s; _engage_offset), the design's: absent, none
+        self.engage_tau = float(gu.get("engage_offset_tau_s", 0.0))
         self.decrab_tau, self.decrab_easy = gu["decrab_tau"], gu["decrab_easy_on"]
         self.bank_limit = gu["bank_limit"]
         self.flare_ctl = FlareControl(gu, self.T)
@@ -1306,26 +1308,26 @@ class Autopilot:
         return u
 
     def _engage_offset(self, t: float, ele: float) -> float:
-        """The elevator offset of the longitudinal law's bumpless engagement. When the law
-        starts to fly (the vertical mode out of "armed", whose commands are 0) and its first
-        elevator command lies beyond the elevator's stops, that command is continued from the
-        one before by an offset that decays with gd.ENGAGE_TAU: the MD-11's campaign run 122
-        (the airframe free before, both captures in one step) jumped to 3-5.5 times the stop
-        at once (docs/md11-data.md, session 25). A first command within the stops (every
-        Table 2 engagement) has none; the law's other outputs are rates (stabilizer, lever),
-        whose positions are continuous anyway."""
+        """The elevator offset of the longitudinal law's bumpless engagement (with the design's
+        engage_offset_tau_s > 0: the MD-11's). When the law starts to fly (the vertical mode
+        out of "armed", whose commands are 0) and its first elevator command lies beyond the
+        elevator's stops, that command is continued from the one before by an offset that
+        decays with engage_tau: the MD-11's campaign run 122 (the airframe free before, both
+        captures in one step) jumped to 3-5.5 times the stop at once (docs/md11-data.md,
+        session 25). A first command within the stops has none; the law's other outputs are
+        rates (stabilizer, lever), whose positions are continuous anyway."""
         if not self.lon_flying:
             self.lon_flying = True
             k = self.k_qbar
-            if not self._limits[3] < ele * k < self._limits[4]:      # (ele_min, ele_max)
+            if self.engage_tau > 0.0 and not self._limits[3] < ele * k < self._limits[4]:   # (ele_min, ele_max)
                 self.lon_bump, self.t_lon_bump = self.u_lon[0] / k - ele, t
                 self.notes.append(f"t = {self.t:.2f} s: longitudinal law engaged with the elevator command "
                                   f"{math.degrees(ele * k):+.1f} deg beyond its stops: continued from "
                                   f"{math.degrees(self.u_lon[0]):+.1f} deg (offset decaying in "
-                                  f"{gd.ENGAGE_TAU:.1f} s)")
+                                  f"{self.engage_tau:.1f} s)")
         if self.lon_bump != self.lon_bump:     # (NaN: none)
             return 0.0
-        return self.lon_bump * math.exp(-(t - self.t_lon_bump) / gd.ENGAGE_TAU)
+        return self.lon_bump * math.exp(-(t - self.t_lon_bump) / self.engage_tau)
 
     def _flare_ground_effect(self, Xl, Xo) -> np.ndarray | None:
         """With the ground effect in the filter's model (which then no longer reads the

@@ -162,12 +162,6 @@ def bounded_capture_offset(t: float, e0: float, e0dot: float, tau: float, plan: 
     return capture_offset(t - t1, e1, e1dot, tau1)
 
 
-#: the time constant (s) of the elevator offset that continues the longitudinal law's first
-#: command from the one before when that first command lies beyond the stops (the bumpless
-#: engagement, docs/autopilot.md 7.13)
-ENGAGE_TAU = 2.0
-
-
 #: the bank angle the localizer capture path may ask for (a coordinated turn at the
 #: approach speed): airline autopilots fly the localizer capture within 25-30 deg of bank
 #: and the issue counts 30 deg as lost; 15 deg leaves the law room for the turbulence
