@@ -196,13 +196,10 @@ gains keys, absent: off): the gains file and the touchdown unchanged.
 The autopilot's for issue 11 (session 24, branch `s24-nose`, docs/autopilot.md 8.13): the final
 segment's pitch-attitude floor (flare_control.pitch_floor, four new gains keys, its gain 0: off):
 the touchdown unchanged.
-The autopilot's for issue 11 item 5 (session 25, branch `s25-wind`, docs/autopilot.md 7.14): the
-glideslope's gust feed-forward (glideslope_gust.py, two new gains keys, its factor 0: off): the
-touchdown unchanged.
-The autopilot's for issue 11 (session 25, branch `s25-protect`, docs/autopilot.md 8.14): the
-pitch floor on in the design (flare_pitch_floor_elevator_deg_per_deg 0 -> 2) and the long-landing
-protection watching a climb on the flare path (flare_long_protect_flare_climb_rate 0.3 m/s): the
-touchdown unchanged (neither acts in the default landing).
+The autopilot's for issue 12 (session 25, branch `s25-md11`, docs/autopilot.md 7.13): the
+glideslope capture path's acceleration bounded (guidance.capture_plan) and the longitudinal
+law's first elevator command beyond the stops continued from the one before (a decaying offset):
+neither acts in the default landing, the touchdown unchanged.
 """
 
 from __future__ import annotations
@@ -219,7 +216,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
-    "autopilot": "b15b0c5635b16bfe9e242a1e1f8a0341c020b3625dce4a6398704a375c5fc3ed",
+    "autopilot": "930bfedbe2f226de3ebb665b0ef4b7968f7a9dbbc3b76e3407c8d3200cae8cc5",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

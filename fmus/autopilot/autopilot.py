@@ -294,6 +294,11 @@ class Autopilot:
         self._eq_fused = np.hstack([Mi[:, 3:4], -(Mi @ self.eq_a_u)[:, None], -(Mi @ self.eq_DCw), -Mi])
         self.ratio_loc = gu["eq111_ratio"]
         self.ratio_gs = gu["gs_capture_ratio"]
+        # the capture path's acceleration bound (m/s^2): the design's, else the guidance default
+        self.gs_accel_max = (gu["gs_capture_accel_max_g"] * self.kin.g if "gs_capture_accel_max_g" in gu
+                             else gd.CAPTURE_ACCEL_MAX)
+        # the bumpless engagement's time constant (s; _engage_offset), the design's: absent, none
+        self.engage_tau = float(gu.get("engage_offset_tau_s", 0.0))
         self.decrab_tau, self.decrab_easy = gu["decrab_tau"], gu["decrab_easy_on"]
         self.bank_limit = gu["bank_limit"]
         self.flare_ctl = FlareControl(gu, self.T)
@@ -372,6 +377,11 @@ class Autopilot:
         self.gs_e0 = 0.0                   # height below the glideslope at capture (m)
         self.gs_e0dot = 0.0                # and its rate (m/s)
         self.gs_tau = 1.0
+        self.gs_plan = (0.0, 0.0, 0.0, 0.0, 1.0)  # the capture path's bounded-acceleration plan (gd.capture_plan)
+        # the longitudinal law's bumpless engagement (_engage_offset): the elevator command's
+        # offset at its first step (rad, before k_qbar) and that step's time
+        self.lon_bump, self.t_lon_bump = math.nan, math.nan
+        self.lon_flying = False       # the longitudinal law has computed a command
         self.loc_y0 = 0.0                  # lateral offset at localizer capture (m)
         self.loc_y0dot = 0.0               # and its rate (m/s)
         self.loc_tau = math.nan            # capture path time constant (NaN: no path)
@@ -923,6 +933,13 @@ class Autopilot:
                 self.gs_e0 = below
                 self.gs_e0dot = -e["vx"] * self.tan_gs + e["vz"]      # d(below)/dt
                 self.gs_tau = gd.capture_time_constant(self.gs_e0, self.gs_e0dot)
+                self.gs_plan = gd.capture_plan(self.gs_e0, self.gs_e0dot, self.gs_tau, self.gs_accel_max)
+                if self.gs_plan[0] > 0.0:
+                    self.notes.append(f"t = {t:.2f} s: glideslope capture path asks "
+                                      f"{gd.capture_accel0(self.gs_e0, self.gs_e0dot, self.gs_tau):+.2f} m/s^2 "
+                                      f"({self.gs_e0:.1f} m below, {self.gs_e0dot:+.2f} m/s): "
+                                      f"{self.gs_plan[1]:+.2f} m/s^2 for {self.gs_plan[0]:.1f} s first, then "
+                                      f"its time constant {self.gs_plan[4]:.1f} s")
             elif vm == gd.VERT_ARMED:
                 self.vert_mode = gd.VERT_ALT_HOLD
         elif vm == gd.VERT_GS_CAPTURE:
@@ -1192,7 +1209,8 @@ class Autopilot:
         elif vm in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK):
             # the glideslope, approached along the capture path: the height below it decays
             # from its value at engagement with the time constant chosen then
-            eb, ebdot = gd.capture_offset(t - self.t_engage_vert, self.gs_e0, self.gs_e0dot, self.gs_tau)
+            eb, ebdot = gd.bounded_capture_offset(t - self.t_engage_vert, self.gs_e0, self.gs_e0dot, self.gs_tau,
+                                                  self.gs_plan)
             h_d = -x * self.tan_gs - eb
             hdot_d = -xdot * self.tan_gs - ebdot
             gam = math.atan2(hdot_d, max(xdot, 1.0))          # the path's angle (eq 117)
@@ -1291,11 +1309,34 @@ class Autopilot:
         du = self.gs_gust.command(self.vert_mode in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK), self.dHw_lon, Xo[9:15])
         if du is not None:
             u = u + du
+        u[0] += self._engage_offset(t, float(u[0]))
         if self.vert_mode >= gd.VERT_FLARE:
             u = u + self.flare_ctl.gust_command(self.dHw_lon, Xo[9:15], self._flare_ground_effect(Xl, Xo))
             u[0] += self.long_elevator
             u[2] = self.flare_ctl.throttle_rate(float(u[2]), self._throttle_lever(entry) - self.ac["throttle_min"])
         return u
+
+    def _engage_offset(self, t: float, ele: float) -> float:
+        """The elevator offset of the longitudinal law's bumpless engagement (with the design's
+        engage_offset_tau_s > 0: the MD-11's). When the law starts to fly (the vertical mode
+        out of "armed", whose commands are 0) and its first elevator command lies beyond the
+        elevator's stops, that command is continued from the one before by an offset that
+        decays with engage_tau: the MD-11's campaign run 122 (the airframe free before, both
+        captures in one step) jumped to 3-5.5 times the stop at once (docs/md11-data.md,
+        session 25). A first command within the stops has none; the law's other outputs are
+        rates (stabilizer, lever), whose positions are continuous anyway."""
+        if not self.lon_flying:
+            self.lon_flying = True
+            k = self.k_qbar
+            if self.engage_tau > 0.0 and not self._limits[3] < ele * k < self._limits[4]:   # (ele_min, ele_max)
+                self.lon_bump, self.t_lon_bump = self.u_lon[0] / k - ele, t
+                self.notes.append(f"t = {self.t:.2f} s: longitudinal law engaged with the elevator command "
+                                  f"{math.degrees(ele * k):+.1f} deg beyond its stops: continued from "
+                                  f"{math.degrees(self.u_lon[0]):+.1f} deg (offset decaying in "
+                                  f"{self.engage_tau:.1f} s)")
+        if self.lon_bump != self.lon_bump:     # (NaN: none)
+            return 0.0
+        return self.lon_bump * math.exp(-(t - self.t_lon_bump) / self.engage_tau)
 
     def _flare_ground_effect(self, Xl, Xo) -> np.ndarray | None:
         """With the ground effect in the filter's model (which then no longer reads the
