@@ -476,7 +476,7 @@ class Autopilot:
         else:
             entry = self._state_memo(Xl, Xo)
         xl, xo = entry.xl, entry.xo                 # (the steady-wind states, as Python floats)
-        e_l, e_o, xi_l, xi_o, entry.vel = self.kin.eta_and_velocity(xl[:7], xo[:9], xo[self._i_wx], xl[self._i_wy])
+        e_l, e_o, xi_l, xi_o, entry.vel = self.kin.eta_and_velocity(xl, xo, xo[self._i_wx], xl[self._i_wy])
         entry.ge_xi = xi_o
         if xo[5] > self._ge_z_min:
             ge = entry.ge = self._ground_effect(xl, xo, xi_o)
@@ -494,8 +494,24 @@ class Autopilot:
         # (Python floats: the same sums as numpy's scalars)
         return [x[0], x[1], x[2], x[3], x[5] + self.tan_g0 * x[4], x[6], x[7], x[8]]
 
+    @property
+    def last_valid(self) -> dict:
+        """The last valid value of each input (MEAS_NAMES' order): a bad input's value is held at it.
+        The usual step (every input good) only keeps its values' tuple (_read); they are merged
+        in here, when the dict is read (_read_each, the warnings, tools)."""
+        values = self._last_values
+        if values is not None:
+            self._last_values = None
+            self._last_valid.update(zip(MEAS_NAMES, values))
+        return self._last_valid
+
+    @last_valid.setter
+    def last_valid(self, d: dict) -> None:
+        self._last_valid, self._last_values = d, None
+
     def _read(self, m) -> tuple[dict, dict]:
-        """Values and per-input validity (finite and, where flagged, flag true)."""
+        """Values (a mapping by input name) and per-input validity (finite and, where flagged, flag
+        true)."""
         # the usual step, every input there, a float within its limits and flagged valid: the
         # values alone (a missing input or flag, which the FMU never has, takes _read_each too)
         try:
@@ -507,12 +523,11 @@ class Autopilot:
         if {*map(type, values)} != _JUST_FLOAT or not all(map(operator.le, _READ_LOWS, values)) or \
                 not all(map(operator.le, values, _READ_HIGHS)) or not all(flags):
             return self._read_each(m)
-        # the last valid values (their keys MEAS_NAMES', in that order) updated in place, and
-        # the step's values a copy of them: one C loop of stores and a copy instead of a new
-        # dict built from pairs and merged
-        last_valid = self.last_valid
-        last_valid.update(zip(MEAS_NAMES, values))
-        return last_valid.copy(), _ALL_GOOD
+        # every value is good: the step reads them from m itself (the same floats; the step only
+        # reads it, by name), and the last valid values are merged in only when they are read
+        # (last_valid): a tuple kept instead of 16 dict stores and a copy each step
+        self._last_values = values
+        return m, _ALL_GOOD
 
     def _read_each(self, m) -> tuple[dict, dict]:
         """_read, input by input, with the reason of each bad one."""
@@ -648,7 +663,10 @@ class Autopilot:
         yfx = (fxs - c.g_sin_g0) / U0 - (c.D_fx_u * xi_lon[0] + c.D_fx_a * xi_lon[1]) + c_u
         yfz = (fzs + c.g_cos_g0) / U0 - (c.D_fz_u * xi_lon[0] + c.D_fz_a * xi_lon[1]) + c_al
         # eq 86: airspeed with the estimated aerodynamic sideslip and angle of attack
-        xl = self.lat.floats(self.lat.X)
+        lat = self.lat
+        X, (a, xl) = lat.X, lat._x_floats           # (lat.floats(lat.X) without the call when it has them)
+        if a is not X:
+            xl = lat.floats(X)
         beta_a = c.beta_aero(xl, xi_lat[0])
         alpha_a = xo[2] + _dot6(self._cw9_a_row, xo[9:15]) + xi_lon[1]
         Vm = v["airspeed_meas"] / U0
@@ -1257,7 +1275,8 @@ class Autopilot:
         A z, as one product (_fused_law) on [x; W; z; zdot; eta; 1] (lists of floats). What z,
         zdot and eta hold, in which mode, is the law's (above); only the products are fused
         here."""
-        return self._law_fused[axis].dot(_floats(*x, *W, *z, *zdot, *eta, 1.0))
+        K = self._law_fused[axis]                   # (_floats' packing, without its call)
+        return K.dot(_frombuffer(_PACK[K.shape[1]](*x, *W, *z, *zdot, *eta, 1.0)))
 
     def _longitudinal_law(self, t, Xl, Xo, entry: "_StateMemo") -> np.ndarray:
         z, zdot = self._vertical_path(t, Xl, Xo, entry)
@@ -1375,8 +1394,11 @@ class Autopilot:
         wx, wy = xo[self._i_wx], xl[self._i_wy]     # (the steady-wind states)
         ca, sa = c.ca, c.sa
         beta_a = c.beta_aero(xl, xi_l[0])
-        u_a = e["u"] + self._wind_u(entry) + xi_o[0]
-        a_a = e["alpha"] + _dot6(self._cw9_a_row, xo[9:15]) + xi_o[1]
+        # (the estimates that are state elements read from the lists: the same floats, no dict look-up)
+        phi, psi, beta, u, alpha = xl[0], xl[1], xl[2], xo[1], xo[2]
+        x_e, h_e = e["x"], e["h"]
+        u_a = u + self._wind_u(entry) + xi_o[0]
+        a_a = alpha + _dot6(self._cw9_a_row, xo[9:15]) + xi_o[1]
         # products, not ** 2: a diverged filter's estimate must overflow to inf (published as 0)
         # rather than raise OverflowError from the float power
         u1 = 1.0 + u_a
@@ -1385,21 +1407,21 @@ class Autopilot:
         z_lat = self.z_lat
         # one store per output (a kwargs call builds a dict and merges it: about half as many
         # instructions again)
-        o["x_est"] = e["x"]
+        o["x_est"] = x_e
         o["y_est"] = e["y"]
-        o["height_est"] = e["h"]
+        o["height_est"] = h_e
         o["height_main_gear_est"] = entry.gear if entry.gear is not None else self._gear_height(e)
         o["vx_est"] = e["vx"]
         o["vy_est"] = e["vy"]
         o["vz_est"] = e["vz"]
-        o["phi_est"] = e["phi"]
+        o["phi_est"] = phi
         o["theta_est"] = e["theta"]
-        o["psi_est"] = e["psi"]
+        o["psi_est"] = psi
         o["p_est"] = ca * p_s - sa * r_s
         o["q_est"] = xo[3]
         o["r_est"] = sa * p_s + ca * r_s
-        o["beta_est"] = e["beta"]
-        o["alpha_est"] = self.alpha0 + e["alpha"]
+        o["beta_est"] = beta
+        o["alpha_est"] = self.alpha0 + alpha
         o["airspeed_est"] = U0 * math.sqrt(u1 * u1 + beta_a * beta_a + a_a * a_a)
         o["sideslip_aero_est"] = beta_a
         o["wind_x_est"] = wx
@@ -1418,8 +1440,8 @@ class Autopilot:
         o["baro_bias_est"] = b_baro
         o["radar_bias_est"] = b_radar
         o["elevation_bias_est"] = self.el_bias.e
-        o["glideslope_error_est"] = e["h"] + e["x"] * self.tan_gs
-        o["height_cmd"] = float(self.h_cmd) if math.isfinite(self.h_cmd) else e["h"]
+        o["glideslope_error_est"] = h_e + x_e * self.tan_gs
+        o["height_cmd"] = float(self.h_cmd) if math.isfinite(self.h_cmd) else h_e
         o["psi_cmd"] = z_lat[1]
         o["phi_cmd"] = z_lat[0]
         o["beta_cmd"] = z_lat[2]

@@ -139,8 +139,10 @@ class AxisFilter:
             # every channel valid (the usual step): nu and X- out of one product, X- kept
             # unless the gate rejects a channel; nu and X-'s floats from one tolist
             m = len(used)
-            r = self._update_matrix[gain_set].dot(
-                _frombuffer(_PACK[self._n_update](*self.floats(self.X), *u_prev, *y)))
+            X, (a, xs) = self.X, self._x_floats     # (floats(X) without the call when X is it)
+            if a is not X:
+                xs = self.floats(X)
+            r = self._update_matrix[gain_set].dot(_frombuffer(_PACK[self._n_update](*xs, *u_prev, *y)))
             rl = r.tolist()
             nu = rl[:m]
             mask = used if self.gate is None else self.gate.screen(nu, used, gain_set)
@@ -176,7 +178,9 @@ class AxisFilter:
         """Time update (eqs 88-89) over one sample, eta held (u, u_early and eta: arrays or lists
         of floats); the command u applied over the sample, or u_early over its first half and u
         over the second."""
-        xs = self.floats(self.Xbar)
+        Xbar, (a, xs) = self.Xbar, self._xbar_floats    # (floats(Xbar) without the call when Xbar is it)
+        if a is not Xbar:
+            xs = self.floats(Xbar)
         if u_early is None:
             X = self._step_matrix.dot(_frombuffer(_PACK[self._n_step](*xs, *u, *eta)))
         else:
@@ -187,4 +191,7 @@ class AxisFilter:
 
     def advance_half(self, X: np.ndarray, u: np.ndarray, eta) -> np.ndarray:
         """The state half a sample after X with u and eta (as in predict) held."""
-        return self._half_matrix.dot(_frombuffer(_PACK[self._n_step](*self.floats(X), *u, *eta)))
+        a, xs = self._x_floats              # (floats(X) without the call when X is the prediction)
+        if a is not X:
+            xs = self.floats(X)
+        return self._half_matrix.dot(_frombuffer(_PACK[self._n_step](*xs, *u, *eta)))

@@ -196,14 +196,16 @@ class InnovationGate:
             z_all[i] = zi = abs(nu[i]) / sd[i]
             mz = mean_z[i]
             m = mz / mean_normal
-            scale = m if m > 1.0 else 1.0
-            width_all[i] = width = limit * scale
+            if m > 1.0:
+                width, zs = limit * m, zi / m
+            else:       # (scale 1: limit * 1.0 and zi / 1.0 are limit and zi, bit for bit)
+                width, zs = limit, zi
+            width_all[i] = width
             if zi > width:
                 self._settle(channels[:channels.index(i)])
                 return self._screen_from(i, nu, mask, sd, z_all, width_all)
             if zi > z_max[i]:
                 z_max[i] = zi
-            zs = zi / scale
             if zs > z_scaled_max[i]:
                 z_scaled_max[i] = zs
             mean_z[i] = mz + weight * ((zi if zi < clip else clip) - mz)

@@ -62,13 +62,14 @@ class Kinematics:
         self.force_offset = tuple(map(float, force_offset))
         # eta_and_velocity's constants in one tuple of floats (one attribute read a call, not
         # 25, and no list indexing or slicing in the call: the same values it read before), the
-        # trim gravity terms g sin(g0), g cos(g0) as the floats it computed every call
+        # trim gravity terms g sin(g0), g cos(g0) as the floats it computed every call, and -g, -sa
+        # (the unary minus of `-g * st` is (-g) * st: the same float made once)
         self._eta_constants = (
             self.U0, self.g, self.ca, self.sa, self.th0, self.kappa, self.q_ad, self.A_phi_p, self.A_phi_r,
             self.A_psi_p, self.A_psi_r, self.A_beta_phi, self.A_u_th, self.A_al_th,
             self.g * math.sin(self.g0), self.g * math.cos(self.g0), *self.A_y[:3], *self.A_x[:3], *self.A_z[:3],
             self.Cw_beta_wy, self.Cw_u_wx, self.Cw_al_wx, *self.D_lat0[2:5], *self.D_lon0[1:4], *self.D_lon1[1:4],
-            *self.force_offset)
+            *self.force_offset, -self.g, -self.sa)
         self._check_structural_zeros()
 
     def _check_structural_zeros(self) -> None:
@@ -130,9 +131,10 @@ class Kinematics:
     def eta_and_velocity(self, xl, xo, wx: float, wy: float):
         """(eta_lat[7], eta_lon[9], xi_lat[3], xi_lon[3], velocity[3]) at the lateral state xl =
         (phi, psi, beta, p, r, y', dR) and the longitudinal xo = (theta_p, u', alpha, q,
-        x', z', dT, dth, ds) (model units, numpy arrays or sequences of floats), steady
-        wind (wx, wy) m/s; velocity is velocity()'s runway-frame velocity / U0 of the state
-        (computed on the way: the autopilot's estimates of the same state reuse it).
+        x', z', dT, dth, ds) (model units, numpy arrays or sequences of floats, read only as far
+        as these: the autopilot passes its whole filter states), steady wind (wx, wy) m/s;
+        velocity is velocity()'s runway-frame velocity / U0 of the state (computed on the way:
+        the autopilot's estimates of the same state reuse it).
 
         Written out term by term on Python floats (the autopilot's hot path: 2 to 3 calls a
         step): L_BE once for the velocity and the wind projection, the linear rows' sums
@@ -142,11 +144,13 @@ class Kinematics:
             xl = xl.tolist() if hasattr(xl, "tolist") else list(xl)
         if type(xo) is not list:
             xo = xo.tolist() if hasattr(xo, "tolist") else list(xo)
-        phi, psi, beta, p, r, yp, dR = xl
-        thp, u, al, q, xp, zp, dT, dth, ds = xo
+        # (by index, not unpacked: no slices of the whole states; y', dR, x', z' and the actuator
+        # states are not read)
+        phi, psi, beta, p, r = xl[0], xl[1], xl[2], xl[3], xl[4]
+        thp, u, al, q = xo[0], xo[1], xo[2], xo[3]
         (U0, g, ca, sa, th0, kappa, q_ad, A_phi_p, A_phi_r, A_psi_p, A_psi_r, A_beta_phi, A_u_th, A_al_th,
          g_sin_g0, g_cos_g0, Ay0, Ay1, Ay2, Ax0, Ax1, Ax2, Az0, Az1, Az2, Cw_beta_wy, Cw_u_wx, Cw_al_wx,
-         D2, D3, D4, E01, E02, E03, E11, E12, E13, c_u, c_al, c_q) = self._eta_constants
+         D2, D3, D4, E01, E02, E03, E11, E12, E13, c_u, c_al, c_q, neg_g, neg_sa) = self._eta_constants
         cos, sin = math.cos, math.sin
         theta = th0 + thp
         pb = ca * p - sa * r
@@ -159,9 +163,9 @@ class Kinematics:
         psidot = w_ / ct
         thedot = q * cf - rb * sf
         # gravity in stability axes
-        gxb, gyb, gzb = -g * st, g * sf * ct, g * cf * ct
+        gxb, gyb, gzb = neg_g * st, g * sf * ct, g * cf * ct
         gxs = ca * gxb + sa * gzb
-        gzs = -sa * gxb + ca * gzb
+        gzs = neg_sa * gxb + ca * gzb
         eta_phi = phidot - (A_phi_p * p + A_phi_r * r)
         eta_psi = psidot - (A_psi_p * p + A_psi_r * r)
         eta_beta = gyb / U0 - A_beta_phi * phi - r * u + p * al
@@ -192,7 +196,7 @@ class Kinematics:
         bx = m10 * wx + m11 * wy
         by = m20 * wx + m21 * wy
         bz = m30 * wx + m31 * wy
-        us, bs, als = -(ca * bx + sa * bz) / U0, -by / U0, -(-sa * bx + ca * bz) / U0
+        us, bs, als = -(ca * bx + sa * bz) / U0, -by / U0, -(neg_sa * bx + ca * bz) / U0
         xi_b = bs - Cw_beta_wy * wy
         xi_u = us - Cw_u_wx * wx
         xi_a = als - Cw_al_wx * wx
