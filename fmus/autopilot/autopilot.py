@@ -62,8 +62,10 @@ _READ_PLAN = tuple((n, _FLAG_OF.get(n), *MEAS_LIMITS[n]) for n in MEAS_NAMES)
 #: each, and the limits in MEAS_NAMES order
 _MEAS_VALUES = operator.itemgetter(*MEAS_NAMES)
 _FLAG_VALUES = operator.itemgetter(*_FLAG_OF.values())
-_READ_LOWS = tuple(MEAS_LIMITS[n][0] for n in MEAS_NAMES)
-_READ_HIGHS = tuple(MEAS_LIMITS[n][1] for n in MEAS_NAMES)
+#: (lo, hi) of every input in MEAS_NAMES order, flattened (_read unpacks its 16 values' limits)
+_READ_BOUNDS = tuple(b for n in MEAS_NAMES for b in MEAS_LIMITS[n])
+if len(MEAS_NAMES) != 16:
+    raise ImportError(f"autopilot: Autopilot._read checks 16 measurement inputs, MEAS_NAMES has {len(MEAS_NAMES)}")
 _JUST_FLOAT = {float}
 #: the filters' channels in the order of their measurement vectors (Autopilot._measurements)
 _LAT_MEAS = ("phi", "psi", "p_b", "r_b", "y", "fy")
@@ -518,10 +520,19 @@ class Autopilot:
             values, flags = _MEAS_VALUES(m), _FLAG_VALUES(m)
         except KeyError:
             return self._read_each(m)
-        # `type(v) is float and lo <= v <= hi` for every input (false for NaN), the types first,
-        # as three C loops (map) instead of 16 turns of a Python one
-        if {*map(type, values)} != _JUST_FLOAT or not all(map(operator.le, _READ_LOWS, values)) or \
-                not all(map(operator.le, values, _READ_HIGHS)) or not all(flags):
+        # `type(v) is float and lo <= v <= hi` for every input (false for NaN): the types in one C
+        # loop (map), the limits as chained comparisons of locals (cheaper than C loops of
+        # operator.le calls: a call each)
+        if {*map(type, values)} != _JUST_FLOAT or not all(flags):
+            return self._read_each(m)
+        v0, v1, v2, v3, v4, v5, v6, v7, v8, v9, v10, v11, v12, v13, v14, v15 = values
+        (lo0, hi0, lo1, hi1, lo2, hi2, lo3, hi3, lo4, hi4, lo5, hi5, lo6, hi6, lo7, hi7, lo8, hi8, lo9, hi9,
+         lo10, hi10, lo11, hi11, lo12, hi12, lo13, hi13, lo14, hi14, lo15, hi15) = _READ_BOUNDS
+        if not (lo0 <= v0 <= hi0 and lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2 and lo3 <= v3 <= hi3 and
+                lo4 <= v4 <= hi4 and lo5 <= v5 <= hi5 and lo6 <= v6 <= hi6 and lo7 <= v7 <= hi7 and
+                lo8 <= v8 <= hi8 and lo9 <= v9 <= hi9 and lo10 <= v10 <= hi10 and
+                lo11 <= v11 <= hi11 and lo12 <= v12 <= hi12 and lo13 <= v13 <= hi13 and
+                lo14 <= v14 <= hi14 and lo15 <= v15 <= hi15):
             return self._read_each(m)
         # every value is good: the step reads them from m itself (the same floats; the step only
         # reads it, by name), and the last valid values are merged in only when they are read
@@ -1339,12 +1350,15 @@ class Autopilot:
          thr_0, thr_min, thr_max, thr_rate) = self._limits
         ail, rud = ul.tolist() if type(ul) is np.ndarray else ul      # (Python floats; the inputs untouched)
         ele, stab, thr = uo.tolist() if type(uo) is np.ndarray else uo
-        ail = min(max(ail, -ail_max), ail_max)
+        # (min(max(...)) written out as the builtins decide, as in _rate_within: the same values)
+        ail = -ail_max if -ail_max > ail else ail
+        ail = ail_max if ail_max < ail else ail
         if entry is None:
             entry = self._state_memo(Xl, Xo)    # (its lists: X[i].item(), cheaper)
         dR = entry.xl[6]
         rud = _rate_within(rud, rud_rate, -rud_max - dR, rud_max - dR, T)
-        ele = min(max(ele, ele_min), ele_max)
+        ele = ele_min if ele_min > ele else ele
+        ele = ele_max if ele_max < ele else ele
         ds = stab_0 + entry.xo[8]                       # (the stabilizer state)
         stab = _rate_within(stab, stab_rate, stab_min - ds, stab_max - ds, T)
         th = self._throttle_lever(entry)
@@ -1358,17 +1372,22 @@ class Autopilot:
         memo entry of X_out, if the caller has it (step)."""
         (ail, rud), (ele, stab, thr) = self.u_lat, self.u_lon
         lat_mode, vert_mode = self.lat_mode, self.vert_mode
+        radar, init = self.radar_mode, self.initialized
+        engaged = lat_mode != gd.LAT_ARMED
+        # (int() and bool() only where the value is not one already, as a restored FMU state may
+        # hold: a type test costs a fraction of the call)
         o = {"aileron_cmd": ail, "rudder_rate_cmd": rud,
              "elevator_cmd": ele, "stabilizer_rate_cmd": stab,
              "throttle_rate_cmd": thr,
-             "lateral_mode": int(lat_mode), "vertical_mode": int(vert_mode),
-             "engaged": lat_mode != gd.LAT_ARMED,
-             "localizer_engaged": lat_mode != gd.LAT_ARMED,
+             "lateral_mode": lat_mode if type(lat_mode) is int else int(lat_mode),
+             "vertical_mode": vert_mode if type(vert_mode) is int else int(vert_mode),
+             "engaged": engaged,
+             "localizer_engaged": engaged,
              "glideslope_engaged": vert_mode >= gd.VERT_GS_CAPTURE,
              "decrab_active": lat_mode == gd.LAT_DECRAB,
              "flare_active": vert_mode >= gd.VERT_FLARE,
-             "radar_altimeter_active": bool(self.radar_mode),
-             "filter_initialized": bool(self.initialized),
+             "radar_altimeter_active": radar if type(radar) is bool else bool(radar),
+             "filter_initialized": init if type(init) is bool else bool(init),
              "bad_measurements": len([k for k in self.bad if not k.startswith("_")]) if self.bad else 0}
         if not self.initialized:
             for n, _, _ in ESTIMATE_OUTPUTS:
