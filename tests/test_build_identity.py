@@ -212,7 +212,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
-    "autopilot": "4b8925cda92ddaf4d168b383357f0d7ea00b56af6ae98dae0024207d3faae720",
+    "autopilot": "b608ad4cd6636d85cf806b4df65185b3725841a170b2bbe5f597b6f91db918dc",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

@@ -66,7 +66,6 @@ _FLAG_VALUES = operator.itemgetter(*_FLAG_OF.values())
 _READ_BOUNDS = tuple(b for n in MEAS_NAMES for b in MEAS_LIMITS[n])
 if len(MEAS_NAMES) != 16:
     raise ImportError(f"autopilot: Autopilot._read checks 16 measurement inputs, MEAS_NAMES has {len(MEAS_NAMES)}")
-_JUST_FLOAT = {float}
 #: the filters' channels in the order of their measurement vectors (Autopilot._measurements)
 _LAT_MEAS = ("phi", "psi", "p_b", "r_b", "y", "fy")
 _LON_MEAS = ("theta", "q", "x", "z", "fx", "fz", "airspeed", "baro_h", "baro_sink", "radar")
@@ -520,12 +519,16 @@ class Autopilot:
             values, flags = _MEAS_VALUES(m), _FLAG_VALUES(m)
         except KeyError:
             return self._read_each(m)
-        # `type(v) is float and lo <= v <= hi` for every input (false for NaN): the types in one C
-        # loop (map), the limits as chained comparisons of locals (cheaper than C loops of
-        # operator.le calls: a call each)
-        if {*map(type, values)} != _JUST_FLOAT or not all(flags):
-            return self._read_each(m)
+        # `type(v) is float and lo <= v <= hi` for every input (false for NaN), the types first
+        # (a comparison with another type may raise), as tests and chained comparisons of locals:
+        # cheaper than C loops (map) of type and operator.le calls, a call a value each
         v0, v1, v2, v3, v4, v5, v6, v7, v8, v9, v10, v11, v12, v13, v14, v15 = values
+        if not (type(v0) is float and type(v1) is float and type(v2) is float and type(v3) is float and
+                type(v4) is float and type(v5) is float and type(v6) is float and type(v7) is float and
+                type(v8) is float and type(v9) is float and type(v10) is float and type(v11) is float and
+                type(v12) is float and type(v13) is float and type(v14) is float and
+                type(v15) is float) or not all(flags):
+            return self._read_each(m)
         (lo0, hi0, lo1, hi1, lo2, hi2, lo3, hi3, lo4, hi4, lo5, hi5, lo6, hi6, lo7, hi7, lo8, hi8, lo9, hi9,
          lo10, hi10, lo11, hi11, lo12, hi12, lo13, hi13, lo14, hi14, lo15, hi15) = _READ_BOUNDS
         if not (lo0 <= v0 <= hi0 and lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2 and lo3 <= v3 <= hi3 and
