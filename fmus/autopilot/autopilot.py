@@ -63,9 +63,10 @@ _READ_PLAN = tuple((n, _FLAG_OF.get(n), *MEAS_LIMITS[n]) for n in MEAS_NAMES)
 #: each, and the limits in MEAS_NAMES order
 _MEAS_VALUES = operator.itemgetter(*MEAS_NAMES)
 _FLAG_VALUES = operator.itemgetter(*_FLAG_OF.values())
-_READ_LOWS = tuple(MEAS_LIMITS[n][0] for n in MEAS_NAMES)
-_READ_HIGHS = tuple(MEAS_LIMITS[n][1] for n in MEAS_NAMES)
-_JUST_FLOAT = {float}
+#: (lo, hi) of every input in MEAS_NAMES order, flattened (_read unpacks its 16 values' limits)
+_READ_BOUNDS = tuple(b for n in MEAS_NAMES for b in MEAS_LIMITS[n])
+if len(MEAS_NAMES) != 16:
+    raise ImportError(f"autopilot: Autopilot._read checks 16 measurement inputs, MEAS_NAMES has {len(MEAS_NAMES)}")
 #: the filters' channels in the order of their measurement vectors (Autopilot._measurements)
 _LAT_MEAS = ("phi", "psi", "p_b", "r_b", "y", "fy")
 _LON_MEAS = ("theta", "q", "x", "z", "fx", "fz", "airspeed", "baro_h", "baro_sink", "radar")
@@ -489,7 +490,7 @@ class Autopilot:
         else:
             entry = self._state_memo(Xl, Xo)
         xl, xo = entry.xl, entry.xo                 # (the steady-wind states, as Python floats)
-        e_l, e_o, xi_l, xi_o, entry.vel = self.kin.eta_and_velocity(xl[:7], xo[:9], xo[self._i_wx], xl[self._i_wy])
+        e_l, e_o, xi_l, xi_o, entry.vel = self.kin.eta_and_velocity(xl, xo, xo[self._i_wx], xl[self._i_wy])
         entry.ge_xi = xi_o
         if xo[5] > self._ge_z_min:
             ge = entry.ge = self._ground_effect(xl, xo, xi_o)
@@ -507,25 +508,53 @@ class Autopilot:
         # (Python floats: the same sums as numpy's scalars)
         return [x[0], x[1], x[2], x[3], x[5] + self.tan_g0 * x[4], x[6], x[7], x[8]]
 
+    @property
+    def last_valid(self) -> dict:
+        """The last valid value of each input (MEAS_NAMES' order): a bad input's value is held at it.
+        The usual step (every input good) only keeps its values' tuple (_read); they are merged
+        in here, when the dict is read (_read_each, the warnings, tools)."""
+        values = self._last_values
+        if values is not None:
+            self._last_values = None
+            self._last_valid.update(zip(MEAS_NAMES, values))
+        return self._last_valid
+
+    @last_valid.setter
+    def last_valid(self, d: dict) -> None:
+        self._last_valid, self._last_values = d, None
+
     def _read(self, m) -> tuple[dict, dict]:
-        """Values and per-input validity (finite and, where flagged, flag true)."""
+        """Values (a mapping by input name) and per-input validity (finite and, where flagged, flag
+        true)."""
         # the usual step, every input there, a float within its limits and flagged valid: the
         # values alone (a missing input or flag, which the FMU never has, takes _read_each too)
         try:
             values, flags = _MEAS_VALUES(m), _FLAG_VALUES(m)
         except KeyError:
             return self._read_each(m)
-        # `type(v) is float and lo <= v <= hi` for every input (false for NaN), the types first,
-        # as three C loops (map) instead of 16 turns of a Python one
-        if {*map(type, values)} != _JUST_FLOAT or not all(map(operator.le, _READ_LOWS, values)) or \
-                not all(map(operator.le, values, _READ_HIGHS)) or not all(flags):
+        # `type(v) is float and lo <= v <= hi` for every input (false for NaN), the types first
+        # (a comparison with another type may raise), as tests and chained comparisons of locals:
+        # cheaper than C loops (map) of type and operator.le calls, a call a value each
+        v0, v1, v2, v3, v4, v5, v6, v7, v8, v9, v10, v11, v12, v13, v14, v15 = values
+        if not (type(v0) is float and type(v1) is float and type(v2) is float and type(v3) is float and
+                type(v4) is float and type(v5) is float and type(v6) is float and type(v7) is float and
+                type(v8) is float and type(v9) is float and type(v10) is float and type(v11) is float and
+                type(v12) is float and type(v13) is float and type(v14) is float and
+                type(v15) is float) or not all(flags):
             return self._read_each(m)
-        # the last valid values (their keys MEAS_NAMES', in that order) updated in place, and
-        # the step's values a copy of them: one C loop of stores and a copy instead of a new
-        # dict built from pairs and merged
-        last_valid = self.last_valid
-        last_valid.update(zip(MEAS_NAMES, values))
-        return last_valid.copy(), _ALL_GOOD
+        (lo0, hi0, lo1, hi1, lo2, hi2, lo3, hi3, lo4, hi4, lo5, hi5, lo6, hi6, lo7, hi7, lo8, hi8, lo9, hi9,
+         lo10, hi10, lo11, hi11, lo12, hi12, lo13, hi13, lo14, hi14, lo15, hi15) = _READ_BOUNDS
+        if not (lo0 <= v0 <= hi0 and lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2 and lo3 <= v3 <= hi3 and
+                lo4 <= v4 <= hi4 and lo5 <= v5 <= hi5 and lo6 <= v6 <= hi6 and lo7 <= v7 <= hi7 and
+                lo8 <= v8 <= hi8 and lo9 <= v9 <= hi9 and lo10 <= v10 <= hi10 and
+                lo11 <= v11 <= hi11 and lo12 <= v12 <= hi12 and lo13 <= v13 <= hi13 and
+                lo14 <= v14 <= hi14 and lo15 <= v15 <= hi15):
+            return self._read_each(m)
+        # every value is good: the step reads them from m itself (the same floats; the step only
+        # reads it, by name), and the last valid values are merged in only when they are read
+        # (last_valid): a tuple kept instead of 16 dict stores and a copy each step
+        self._last_values = values
+        return m, _ALL_GOOD
 
     def _read_each(self, m) -> tuple[dict, dict]:
         """_read, input by input, with the reason of each bad one."""
@@ -661,7 +690,10 @@ class Autopilot:
         yfx = (fxs - c.g_sin_g0) / U0 - (c.D_fx_u * xi_lon[0] + c.D_fx_a * xi_lon[1]) + c_u
         yfz = (fzs + c.g_cos_g0) / U0 - (c.D_fz_u * xi_lon[0] + c.D_fz_a * xi_lon[1]) + c_al
         # eq 86: airspeed with the estimated aerodynamic sideslip and angle of attack
-        xl = self.lat.floats(self.lat.X)
+        lat = self.lat
+        X, (a, xl) = lat.X, lat._x_floats           # (lat.floats(lat.X) without the call when it has them)
+        if a is not X:
+            xl = lat.floats(X)
         beta_a = c.beta_aero(xl, xi_lat[0])
         alpha_a = xo[2] + _dot6(self._cw9_a_row, xo[9:15]) + xi_lon[1]
         Vm = v["airspeed_meas"] / U0
@@ -1281,7 +1313,8 @@ class Autopilot:
         A z, as one product (_fused_law) on [x; W; z; zdot; eta; 1] (lists of floats). What z,
         zdot and eta hold, in which mode, is the law's (above); only the products are fused
         here."""
-        return self._law_fused[axis].dot(_floats(*x, *W, *z, *zdot, *eta, 1.0))
+        K = self._law_fused[axis]                   # (_floats' packing, without its call)
+        return K.dot(_frombuffer(_PACK[K.shape[1]](*x, *W, *z, *zdot, *eta, 1.0)))
 
     def _longitudinal_law(self, t, Xl, Xo, entry: "_StateMemo") -> np.ndarray:
         z, zdot = self._vertical_path(t, Xl, Xo, entry)
@@ -1370,12 +1403,15 @@ class Autopilot:
          thr_0, thr_min, thr_max, thr_rate) = self._limits
         ail, rud = ul.tolist() if type(ul) is np.ndarray else ul      # (Python floats; the inputs untouched)
         ele, stab, thr = uo.tolist() if type(uo) is np.ndarray else uo
-        ail = min(max(ail, -ail_max), ail_max)
+        # (min(max(...)) written out as the builtins decide, as in _rate_within: the same values)
+        ail = -ail_max if -ail_max > ail else ail
+        ail = ail_max if ail_max < ail else ail
         if entry is None:
             entry = self._state_memo(Xl, Xo)    # (its lists: X[i].item(), cheaper)
         dR = entry.xl[6]
         rud = _rate_within(rud, rud_rate, -rud_max - dR, rud_max - dR, T)
-        ele = min(max(ele, ele_min), ele_max)
+        ele = ele_min if ele_min > ele else ele
+        ele = ele_max if ele_max < ele else ele
         ds = stab_0 + entry.xo[8]                       # (the stabilizer state)
         stab = _rate_within(stab, stab_rate, stab_min - ds, stab_max - ds, T)
         th = self._throttle_lever(entry)
@@ -1389,17 +1425,22 @@ class Autopilot:
         memo entry of X_out, if the caller has it (step)."""
         (ail, rud), (ele, stab, thr) = self.u_lat, self.u_lon
         lat_mode, vert_mode = self.lat_mode, self.vert_mode
+        radar, init = self.radar_mode, self.initialized
+        engaged = lat_mode != gd.LAT_ARMED
+        # (int() and bool() only where the value is not one already, as a restored FMU state may
+        # hold: a type test costs a fraction of the call)
         o = {"aileron_cmd": ail, "rudder_rate_cmd": rud,
              "elevator_cmd": ele, "stabilizer_rate_cmd": stab,
              "throttle_rate_cmd": thr,
-             "lateral_mode": int(lat_mode), "vertical_mode": int(vert_mode),
-             "engaged": lat_mode != gd.LAT_ARMED,
-             "localizer_engaged": lat_mode != gd.LAT_ARMED,
+             "lateral_mode": lat_mode if type(lat_mode) is int else int(lat_mode),
+             "vertical_mode": vert_mode if type(vert_mode) is int else int(vert_mode),
+             "engaged": engaged,
+             "localizer_engaged": engaged,
              "glideslope_engaged": vert_mode >= gd.VERT_GS_CAPTURE,
              "decrab_active": lat_mode == gd.LAT_DECRAB,
              "flare_active": vert_mode >= gd.VERT_FLARE,
-             "radar_altimeter_active": bool(self.radar_mode),
-             "filter_initialized": bool(self.initialized),
+             "radar_altimeter_active": radar if type(radar) is bool else bool(radar),
+             "filter_initialized": init if type(init) is bool else bool(init),
              "bad_measurements": len([k for k in self.bad if not k.startswith("_")]) if self.bad else 0}
         if not self.initialized:
             for n, _, _ in ESTIMATE_OUTPUTS:
@@ -1425,8 +1466,11 @@ class Autopilot:
         wx, wy = xo[self._i_wx], xl[self._i_wy]     # (the steady-wind states)
         ca, sa = c.ca, c.sa
         beta_a = c.beta_aero(xl, xi_l[0])
-        u_a = e["u"] + self._wind_u(entry) + xi_o[0]
-        a_a = e["alpha"] + _dot6(self._cw9_a_row, xo[9:15]) + xi_o[1]
+        # (the estimates that are state elements read from the lists: the same floats, no dict look-up)
+        phi, psi, beta, u, alpha = xl[0], xl[1], xl[2], xo[1], xo[2]
+        x_e, h_e = e["x"], e["h"]
+        u_a = u + self._wind_u(entry) + xi_o[0]
+        a_a = alpha + _dot6(self._cw9_a_row, xo[9:15]) + xi_o[1]
         # products, not ** 2: a diverged filter's estimate must overflow to inf (published as 0)
         # rather than raise OverflowError from the float power
         u1 = 1.0 + u_a
@@ -1435,21 +1479,21 @@ class Autopilot:
         z_lat = self.z_lat
         # one store per output (a kwargs call builds a dict and merges it: about half as many
         # instructions again)
-        o["x_est"] = e["x"]
+        o["x_est"] = x_e
         o["y_est"] = e["y"]
-        o["height_est"] = e["h"]
+        o["height_est"] = h_e
         o["height_main_gear_est"] = entry.gear if entry.gear is not None else self._gear_height(e)
         o["vx_est"] = e["vx"]
         o["vy_est"] = e["vy"]
         o["vz_est"] = e["vz"]
-        o["phi_est"] = e["phi"]
+        o["phi_est"] = phi
         o["theta_est"] = e["theta"]
-        o["psi_est"] = e["psi"]
+        o["psi_est"] = psi
         o["p_est"] = ca * p_s - sa * r_s
         o["q_est"] = xo[3]
         o["r_est"] = sa * p_s + ca * r_s
-        o["beta_est"] = e["beta"]
-        o["alpha_est"] = self.alpha0 + e["alpha"]
+        o["beta_est"] = beta
+        o["alpha_est"] = self.alpha0 + alpha
         o["airspeed_est"] = U0 * math.sqrt(u1 * u1 + beta_a * beta_a + a_a * a_a)
         o["sideslip_aero_est"] = beta_a
         o["wind_x_est"] = wx
@@ -1468,8 +1512,8 @@ class Autopilot:
         o["baro_bias_est"] = b_baro
         o["radar_bias_est"] = b_radar
         o["elevation_bias_est"] = self.el_bias.e
-        o["glideslope_error_est"] = e["h"] + e["x"] * self.tan_gs
-        o["height_cmd"] = float(self.h_cmd) if math.isfinite(self.h_cmd) else e["h"]
+        o["glideslope_error_est"] = h_e + x_e * self.tan_gs
+        o["height_cmd"] = float(self.h_cmd) if math.isfinite(self.h_cmd) else h_e
         o["psi_cmd"] = z_lat[1]
         o["phi_cmd"] = z_lat[0]
         o["beta_cmd"] = z_lat[2]
