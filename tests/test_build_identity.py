@@ -211,7 +211,7 @@ import steepland
 from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
-    "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
+    "aircraft": "88b9aba56a4a27aae35a6747c7791508a3cc67f9901fb7d1007975bd0bc890bf",
     "autopilot": "f6a2fcb83f9ffb84c19d194eaeab4cc49bc1fd03b4d69bb371a36d95f62f52a6",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",

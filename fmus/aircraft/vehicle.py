@@ -48,6 +48,21 @@ def _crossing(h0: float, h1: float) -> float:
     return 0.0 if f < 0.0 else 1.0 if f > 1.0 else f
 
 
+def _dcm_column3(s) -> tuple[float, float, float]:
+    """The third column of L_BE at state s, (l13, l23, l33) = (-sin theta, sin phi cos theta,
+    cos phi cos theta): the same bits as euler_to_dcm's l1[2], l2[2], l3[2] and eom's l13,
+    l23, l33, and the only column a height needs."""
+    ct = math.cos(s[THETA])
+    return -math.sin(s[THETA]), math.sin(s[PHI]) * ct, math.cos(s[PHI]) * ct
+
+
+def _body_point_height(s, l13: float, l23: float, l33: float, x: float, y: float, z: float) -> float:
+    """Height above the runway (m, up) of the body-fixed point (x, y, z) from the CG at state s,
+    from the third column of L_BE: -(runway z), summed in point_position's order, so the same
+    bits as -point_position(s, (x, y, z))[2]."""
+    return -(s[Z] + l13 * x + l23 * y + l33 * z)
+
+
 # what Vehicle.outputs reports, in the order of Vehicle.output_values
 OUTPUT_NAMES = ("x_rwy", "y_rwy", "z_rwy", "vx_rwy", "vy_rwy", "vz_rwy", "u_body", "v_body",
                 "w_body", "phi", "theta", "psi", "p_body", "q_body", "r_body", "airspeed_true",
@@ -136,15 +151,12 @@ class Vehicle:
         return (-zl, vl) if zl > zr else (-zr, vr)
 
     def _gear_height(self, s, l13: float, l23: float, l33: float) -> float:
-        """main_gear_height(s)[0] from the third column of L_BE (l13, l23, l33) =
-        (-sin theta, sin phi cos theta, cos phi cos theta), the only one a height needs:
-        the same operations as point_position, without the rest of the DCM and the
-        sink rates."""
+        """main_gear_height(s)[0] from the third column of L_BE (see _body_point_height),
+        without the sink rates."""
         xg, yg, zg = self.aircraft.af.gear
-        z0 = s[Z] + l13 * xg
-        zl = z0 + l23 * -yg + l33 * zg
-        zr = z0 + l23 * yg + l33 * zg
-        return -zl if zl > zr else -zr
+        hl = _body_point_height(s, l13, l23, l33, xg, -yg, zg)
+        hr = _body_point_height(s, l13, l23, l33, xg, yg, zg)
+        return hl if hl < hr else hr
 
     # ---- stepping -----------------------------------------------------------
 
@@ -176,19 +188,19 @@ class Vehicle:
         """Record the first contact in the sub-step from `before` to self.state, if any: of a
         main gear, the nose gear or the CG (whichever crossed the runway plane earliest)."""
         s1 = self.state
-        ct = math.cos(s1[THETA])
-        l13, l23, l33 = -math.sin(s1[THETA]), math.sin(s1[PHI]) * ct, math.cos(s1[PHI]) * ct
-        h1 = self._gear_height(s1, l13, l23, l33)
-        xn, _, zn = self.aircraft.af.nose_gear
-        hn1 = -(s1[Z] + l13 * xn + l33 * zn)
+        c1 = _dcm_column3(s1)
+        h1 = self._gear_height(s1, *c1)
+        nose = self.aircraft.af.nose_gear
+        hn1 = _body_point_height(s1, *c1, *nose)
         if h1 > 0.0 and hn1 > 0.0 and s1[Z] < 0.0:
             return
         # each part below the runway at the sub-step's end, with its height at the start
         parts = []
+        c0 = _dcm_column3(before)
         if h1 <= 0.0:
-            parts.append((CONTACT_MAIN_GEAR, self.main_gear_height(before)[0], h1))
+            parts.append((CONTACT_MAIN_GEAR, self._gear_height(before, *c0), h1))
         if hn1 <= 0.0:
-            parts.append((CONTACT_NOSE_GEAR, -self.point_position(before, self.aircraft.af.nose_gear)[2], hn1))
+            parts.append((CONTACT_NOSE_GEAR, _body_point_height(before, *c0, *nose), hn1))
         if s1[Z] >= 0.0:
             parts.append((CONTACT_AIRFRAME, -before[Z], -s1[Z]))
         # contact instant by linear interpolation of the height over the sub-step, never
