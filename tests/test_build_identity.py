@@ -211,8 +211,8 @@ import steepland
 from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
-    "aircraft": "88b9aba56a4a27aae35a6747c7791508a3cc67f9901fb7d1007975bd0bc890bf",
-    "autopilot": "f6a2fcb83f9ffb84c19d194eaeab4cc49bc1fd03b4d69bb371a36d95f62f52a6",
+    "aircraft": "af6c99d5f9ce932ce71e96b73dbb04261b95f2704983277bf23ee6e19cca7e2c",
+    "autopilot": "6f4b8c543b719346175134406459a108691e5d960468d29ea5654a7b0bbb9ca6",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

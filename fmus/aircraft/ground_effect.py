@@ -31,6 +31,12 @@ continuous (the part removed is at most R(1.1 b) = 0.03 of the free-air downwash
 
 `scale` (the FMU parameter ground_effect) multiplies every increment: kCL - 1, kCD - 1 and R.
 The induced-drag factor is kept at or above 0 (reached only at h/b < 0.05 with scale 2).
+
+The autopilot FMU evaluates the same increments on its estimates (fmus/autopilot/
+ground_effect_model.py). It has its own copy and does not share a function with this one,
+because the two round differently (the table interpolation, the square of the lift). Either
+copy in the other's form changes that FMU's outputs: that module's docstring gives the
+measurements.
 """
 
 from __future__ import annotations

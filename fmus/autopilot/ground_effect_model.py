@@ -15,6 +15,34 @@ lift that holds the weight.
 
 `forcing` returns None above the tables' end (h/b = 1.1, about 32 m for the B-737): the
 approach is the paper's filter, bit for bit.
+
+Why this is a second evaluation of the aircraft's formula and not one function both FMUs call
+(measured in session 25). Sharing could be packaged: the FMU builder vendors every steepland
+module an FMU imports into that FMU (as it does steepland/runtime/frames.py and
+aircraft_data.py), so a function in steepland/runtime would reach both FMUs. No single
+function gives both FMUs their present bits, though, because the two round differently in
+two places:
+
+* the table interpolation: here c_i + (c_i+1 - c_i) ((h/b - x_i) / (x_i+1 - x_i)); the
+  aircraft's Aircraft.eom uses c_i + s_i (h/b - x_i) with the slope s_i worked out once. The
+  two differ in 7,950 of 100,000 random h/b on the B-737 grid. With the aircraft's form here,
+  `benchmarks/autopilot_step.py --baseline 1342509 --repeat 1` printed "1599 of 58671 values"
+  differing (the largest 2.7e-15 of a signal's range); with this form in Aircraft.eom, the
+  default landing's touchdown (tests/test_build_identity.py) moved (x_rwy 397.4254135759551
+  to ...554);
+* the induced-drag factor's square: here (cl + dcl) ** 2, which goes through the C library's
+  pow; the aircraft multiplies cl_ge * cl_ge. These differ in 1,680 of 2,000,000 random values
+  in [0, 3).
+
+The other terms are already the same bits in both: the reference point's height
+h_cg + sin(theta) x_ref - cos(phi) cos(theta) z_ref equals the aircraft's
+-(z + l13 x_ref + l33 z_ref) when h_cg = -z (IEEE rounding is symmetric in sign; 0 of 100,000
+random attitudes differ), and the same holds for the tail's dz and the image ratio. Where the
+inputs differ (the estimates, the lift that holds the weight as the polar's position), that is
+the model's choice, not rounding. Also, the aircraft evaluates its copy inline in Aircraft.eom
+at every RK4 stage near the ground, where fmus/aircraft/ground_effect.py says a call would cost
+about a fifth of the evaluation's time. So a shared function would change one FMU's outputs,
+and the two copies stay.
 """
 
 from __future__ import annotations
