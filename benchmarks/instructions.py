@@ -24,6 +24,18 @@ whose shim calls the layer directly while stepping (docs/fmu-layer.md, "Direct c
 stepping") counts its steps' FMU calls in the last row but one, and only the whole step
 compares across the two; benchmarks/step_costs.py splits a step by time. This is a
 measurement, not a test: nothing is asserted.
+
+No split per FMU (looked at in session 25, on the default system of commit 1342509). The
+FMUs' shims do call the layer directly while stepping, and this script then printed 0.0 k for
+the doStep and get/set rows and the whole 883.0 k step in "master, ctypes, recording". In the
+profile of a 2 s run, callgrind_annotate names one pythonfmu-export.so for all four FMUs (the
+first FMU's path), and of the four shims it names only steepland_autopilot.so. No fmi2DoStep
+appears under any object: the entry points that ctypes calls count under an unnamed "???"
+frame. Below that, the four models' Python runs in the one interpreter's
+_PyEval_EvalFrameDefault, which callgrind cannot split by Python module (Python 3.11). So
+neither the inclusive counts by object nor those by function separate the FMUs. For the
+autopilot alone: benchmarks/autopilot_instructions.py (its step counted in process); for every
+FMU by time: benchmarks/step_costs.py.
 """
 
 from __future__ import annotations
