@@ -215,8 +215,8 @@ import steepland
 from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
-    "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
-    "autopilot": "4285e30ca4880fcfcb7dade9d7e4922654925806efd235e7193f7c2b2920d833",
+    "aircraft": "af6c99d5f9ce932ce71e96b73dbb04261b95f2704983277bf23ee6e19cca7e2c",
+    "autopilot": "7768c1663b9aff5dbfd70b48736f0bd190655696893b8401fe0bdb8b2a5163c8",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
