@@ -215,7 +215,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
-    "autopilot": "7c75605a315c9678b8a703cc8cc118f14f5311839fc64b88d31c2b00b3eedab9",
+    "autopilot": "ff013174dcb88d66083237a5d7ea04245152e16228c0d53fffa4743cc24b4ea2",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

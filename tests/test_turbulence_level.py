@@ -25,12 +25,22 @@ ON = {"flare_turbulence_rms_low": 0.25, "flare_turbulence_rms_high": 0.35, "flar
 
 def test_off_unless_the_design_file_sets_it():
     g = load_gains()["guidance"]
-    assert not any(k in g for k in TURBULENCE_MARGIN_KEYS)
-    t = TurbulenceLevel(g)
+    # the design file sets the band and the integral's factor (sec. 8.17), no path margin
+    path_margins = ("flare_turbulence_sink_cut", "flare_turbulence_height_rise", "flare_turbulence_aim_shift")
+    assert not any(k in g for k in path_margins)
+    assert {k for k in TURBULENCE_MARGIN_KEYS if k in g} == {
+        "flare_turbulence_rms_low", "flare_turbulence_rms_high", "flare_turbulence_integral_factor"}
+    off = {k: v for k, v in g.items() if k != "flare_turbulence_integral_factor"}
+    t = TurbulenceLevel(off)
     for _ in range(10):
         t.update(1.0)
     assert not t.active and t.level == 0.0
-    assert t.flare_height(45.0) == 45.0
+    assert t.flare_height(45.0) == 45.0 and t.integral_scale() == 1.0
+    assert not TurbulenceLevel(g).active     # (committed at factor 1, sec. 8.17)
+    on = TurbulenceLevel(dict(g, flare_turbulence_integral_factor=0.5))
+    on.update(1.0)
+    assert on.active and on.level == 1.0 and on.flare_height(45.0) == 45.0
+    assert on.landing(45.0, 0.64, 380.0) == (45.0, 0.64, 380.0)
     # the margins without a band, or a band without margins, stay off too
     assert not TurbulenceLevel({"flare_turbulence_sink_cut": 0.3}).active
     assert not TurbulenceLevel({"flare_turbulence_rms_low": 0.2, "flare_turbulence_rms_high": 0.3}).active
@@ -57,7 +67,8 @@ def test_level_is_the_rms_mapped_linearly_between_the_band():
 
 
 @pytest.mark.parametrize("key, value", [("flare_turbulence_sink_cut", -0.1), ("flare_turbulence_rms_high", math.nan),
-                                        ("flare_turbulence_aim_shift", math.inf)])
+                                        ("flare_turbulence_aim_shift", math.inf),
+                                        ("flare_turbulence_integral_factor", -0.5)])
 def test_bad_constants_are_refused_by_name(key, value):
     with pytest.raises(ValueError, match=key):
         TurbulenceLevel(dict(ON, **{key: value}))

@@ -13,7 +13,10 @@ steepland/data/autopilot_design.toml [guidance]:
   integrated error h - h_d, `flare_integral_rate` (1/s) times the integral, limited to
   +-`flare_integral_limit` m (anti-windup), integrating only below
   `flare_integral_gear_height` of estimated gear height, in the ground cushion where the
-  lift bias it is for appears (over the whole flare it wound up on the pull-up's lag);
+  lift bias it is for appears (over the whole flare it wound up on the pull-up's lag); in
+  the high turbulence measured on the glideslope its rate is scaled down for the landing
+  (scale_integral, turbulence_level.py: it integrated the gusts' height errors too,
+  docs/autopilot.md sec. 8.17);
 * the optimal gust feed-forward of the LQR design, `flare_gust_feedforward` times, in
   the flare only, low-passed with `flare_gust_time_constant_s`: the filter takes the ground-effect lift for an updraft (its w-gust
   estimate reaches -1 m/s over the runway) and the feed-forward of that estimate is a
@@ -82,7 +85,7 @@ def _lag(prev, x, T: float, tau: float):
 class FlareControl:
     def __init__(self, guidance: dict, T: float):
         self.T = float(T)
-        self.k_int = float(guidance.get("flare_integral_rate", 0.0))
+        self.k_int = self.k_int_nominal = float(guidance.get("flare_integral_rate", 0.0))
         self.int_limit = float(guidance.get("flare_integral_limit", 0.0))
         self.int_gear_height = float(guidance.get("flare_integral_gear_height", 0.0))
         self.gust_ff = float(guidance.get("flare_gust_feedforward", 0.0))
@@ -151,6 +154,7 @@ class FlareControl:
         self.reset()
 
     def reset(self) -> None:
+        self.k_int = self.k_int_nominal   # 1/s: the integral's rate (scale_integral's at the flare)
         self.integral = 0.0        # m s: integrated height error over the flare path
         self.retard = False        # latched once the gear is below the retard height
         self.gust_lp = 0.0         # low-passed gust feed-forward command (rad, etc.)
@@ -165,6 +169,11 @@ class FlareControl:
         self.v_final = math.nan    # m/s: the final segment's constant sink-rate command
         self.long_protect = False  # the predicted touchdown passed flare_long_protect_x (latched)
         self.rate_wind_lp = math.nan  # m/s: rate_head_wind's low-passed head wind
+
+    def scale_integral(self, factor: float) -> None:
+        """The integral's rate for this landing: flare_integral_rate times factor (the
+        measured turbulence's, turbulence_level.py integral_scale; docs/autopilot.md sec. 8.17)."""
+        self.k_int = self.k_int_nominal * factor
 
     def start_final(self, t: float, h: float, v_final: float) -> None:
         """The final segment's ramp starts at the estimated height h and descends at the

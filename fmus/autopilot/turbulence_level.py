@@ -13,12 +13,18 @@ full level:
   the final segment starts from is lowered by this much;
 * `flare_turbulence_height_rise` (m): the flare engages this much higher, on a longer
   path to the same aim point;
-* `flare_turbulence_aim_shift` (m): the aim point moves this far along the runway.
+* `flare_turbulence_aim_shift` (m): the aim point moves this far along the runway;
+* `flare_turbulence_integral_factor`: the flare integral's rate (`flare_integral_rate`) is
+  multiplied by this factor (1: unchanged). In high turbulence the integral, there for a
+  steady lift bias, also integrates the height errors of the gusts: a head gust that lifted
+  the aircraft 0.8 m above the path for 3 s left the command 0.45 m below the path when the
+  next gust's airspeed loss dropped the aircraft onto it, and the law levelled it off on the
+  runway 60-80 m short of the aim point (Table 2 row 15, docs/autopilot.md sec. 8.17).
 
 Airline practice adds to the approach speed half the steady head wind and the gust
 increment for the same reason: a margin against a gust the aircraft meets in the last
-seconds, where the flight path follows the elevator over 1-2 s (sec. 8.11). All three are
-0 (off) unless the design file sets them, and the level is 0 unless rms_high > rms_low.
+seconds, where the flight path follows the elevator over 1-2 s (sec. 8.11). All four are
+off (0, the factor 1) unless the design file sets them, and the level is 0 unless rms_high > rms_low.
 """
 
 from __future__ import annotations
@@ -33,9 +39,11 @@ class TurbulenceLevel:
         self.sink_cut = float(guidance.get("flare_turbulence_sink_cut", 0.0))
         self.height_rise = float(guidance.get("flare_turbulence_height_rise", 0.0))
         self.aim_shift = float(guidance.get("flare_turbulence_aim_shift", 0.0))
+        self.integral_factor = float(guidance.get("flare_turbulence_integral_factor", 1.0))
         for key, value in (("flare_turbulence_rms_low", self.rms_low), ("flare_turbulence_rms_high", self.rms_high),
                            ("flare_turbulence_sink_cut", self.sink_cut),
-                           ("flare_turbulence_height_rise", self.height_rise)):
+                           ("flare_turbulence_height_rise", self.height_rise),
+                           ("flare_turbulence_integral_factor", self.integral_factor)):
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"gains file [guidance] {key} = {value!r}: must be finite and >= 0")
         if not math.isfinite(self.aim_shift):
@@ -46,7 +54,7 @@ class TurbulenceLevel:
     def active(self) -> bool:
         """Whether any margin can be non-zero (the law is the plain one otherwise)."""
         return self.rms_high > self.rms_low and (self.sink_cut > 0.0 or self.height_rise > 0.0
-                                                 or self.aim_shift != 0.0)
+                                                 or self.aim_shift != 0.0 or self.integral_factor != 1.0)
 
     def reset(self) -> None:
         self.sum_sq = 0.0   # (m/s)^2: the vertical gust estimate squared, summed over the samples
@@ -68,6 +76,11 @@ class TurbulenceLevel:
         if not self.active:
             return 0.0
         return min(max((self.rms - self.rms_low) / (self.rms_high - self.rms_low), 0.0), 1.0)
+
+    def integral_scale(self) -> float:
+        """The factor on the flare integral's rate at the present level: 1 at level 0,
+        flare_turbulence_integral_factor at level 1, linear between."""
+        return 1.0 + (self.integral_factor - 1.0) * self.level
 
     def flare_height(self, nominal: float) -> float:
         """m: the height at which the flare engages at the present level."""

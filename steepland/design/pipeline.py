@@ -73,7 +73,8 @@ PITCH_FLOOR_KEYS = ("flare_pitch_floor_deg", "flare_pitch_floor_gear_height", "f
 #: optional flare entries of sec. 8.12: the landing's margins for the turbulence measured on the glideslope
 #: (fmus/autopilot/turbulence_level.py)
 TURBULENCE_MARGIN_KEYS = ("flare_turbulence_rms_low", "flare_turbulence_rms_high", "flare_turbulence_sink_cut",
-                          "flare_turbulence_height_rise", "flare_turbulence_aim_shift")
+                          "flare_turbulence_height_rise", "flare_turbulence_aim_shift",
+                          "flare_turbulence_integral_factor")
 
 
 @dataclass
