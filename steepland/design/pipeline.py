@@ -77,7 +77,8 @@ PITCH_FLOOR_KEYS = ("flare_pitch_floor_deg", "flare_pitch_floor_gear_height", "f
 #: autopilot's guidance.CAPTURE_ACCEL_MAX) and the bumpless engagement's time constant (s; absent: none)
 CAPTURE_BOUND_KEYS = ("gs_capture_accel_max_g", "engage_offset_tau_s")
 TURBULENCE_MARGIN_KEYS = ("flare_turbulence_rms_low", "flare_turbulence_rms_high", "flare_turbulence_sink_cut",
-                          "flare_turbulence_height_rise", "flare_turbulence_aim_shift")
+                          "flare_turbulence_height_rise", "flare_turbulence_aim_shift",
+                          "flare_turbulence_integral_factor")
 
 
 @dataclass
