@@ -196,6 +196,13 @@ gains keys, absent: off): the gains file and the touchdown unchanged.
 The autopilot's for issue 11 (session 24, branch `s24-nose`, docs/autopilot.md 8.13): the final
 segment's pitch-attitude floor (flare_control.pitch_floor, four new gains keys, its gain 0: off):
 the touchdown unchanged.
+The autopilot's and the landing re-recorded for issue 11 item 5 (session 25, branch `s25-loc`,
+docs/autopilot.md 7.13: the gains file's lateral.law_track, a tighter offset, flown from 8
+capture time constants after the capture to the decrab, the capture path re-planned up to then
+only): seed 1 lands 397.42 m past the GPIP instead of 397.43 m, at 0.669 instead of 0.673 m/s;
+the pin before was time 110.36960472009306, x_rwy 397.4254135759551, y_rwy 0.07612085169283386,
+sink_rate 0.6727698398363868, theta 0.10660910605594157, phi 0.033353220487197736, psi
+0.007755833985149527, speed 57.443040784214475.
 """
 
 from __future__ import annotations
@@ -212,21 +219,21 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
-    "autopilot": "f6a2fcb83f9ffb84c19d194eaeab4cc49bc1fd03b4d69bb371a36d95f62f52a6",
+    "autopilot": "d2be7886db2853d597de5a1e3aa7e589cef0e04e420f33a0c6929c392a01dc3b",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.36960472009306,
-    "x_rwy": 397.4254135759551,
-    "y_rwy": 0.07612085169283386,
-    "sink_rate": 0.6727698398363868,
-    "theta": 0.10660910605594157,
-    "phi": 0.033353220487197736,
-    "psi": 0.007755833985149527,
-    "speed": 57.443040784214475,
+    "time": 110.35180364267903,
+    "x_rwy": 397.41899434855094,
+    "y_rwy": 0.008374218616058901,
+    "sink_rate": 0.6687186125400446,
+    "theta": 0.10646255607211742,
+    "phi": 0.033378496979841805,
+    "psi": 0.007900506651055374,
+    "speed": 57.46250731557923,
     "contact": 1.0,
 }
 

@@ -20,29 +20,34 @@ def design():
     return run_design()
 
 
-def test_decrab_law_is_the_lateral_law_with_its_weights(design):
-    """The decrab law's Q is [lateral.weights] with [lateral.decrab_weights] replaced: only the
-    roll-rate entry differs, by the Bryson factors of the two weights; its loop is stable with
-    margins (implemented loop, aileron) of at least 10 dB and 45 deg."""
+@pytest.mark.parametrize("law, table, state, weight", [("lateral_decrab", "decrab_weights", "p", "p_dps"),
+                                                       ("lateral_track", "track_weights", "y'", "y_m")])
+def test_phase_law_is_the_lateral_law_with_its_weights(design, law, table, state, weight):
+    """The decrab law's (track law's) Q is [lateral.weights] with [lateral.decrab_weights]
+    ([lateral.track_weights], docs/autopilot.md 7.13) replaced: only the roll-rate (offset)
+    entry differs, by the Bryson factors of the two weights; its loop is stable with margins
+    (implemented loop, aileron) of at least 10 dB and 45 deg; the gains file holds it."""
     cfg = design.config
-    lat, dec = design.laws["lateral"], design.laws["lateral_decrab"]
-    ip = lat.axis.index("p")
+    lat, dec = design.laws["lateral"], design.laws[law]
+    ip = lat.axis.index(state)
     diff = np.argwhere(~np.isclose(lat.Q, dec.Q, rtol=1e-12, atol=0.0))
     assert {tuple(d) for d in diff} == {(ip, ip)}
-    ratio = (cfg["lateral"]["weights"]["p_dps"] / cfg["lateral"]["decrab_weights"]["p_dps"]) ** 2
+    ratio = (cfg["lateral"]["weights"][weight] / cfg["lateral"][table][weight]) ** 2
     assert dec.Q[ip, ip] / lat.Q[ip, ip] == pytest.approx(ratio, rel=1e-12)
     assert np.max(np.abs(dec.closed_loop_eigenvalues)) < 1.0
-    ail = loop_margins(design, "lateral_decrab")[0]
+    ail = loop_margins(design, law)[0]
     assert ail["input"] == "delta_A" and ail["gm_db"] > 10.0 and ail["pm_deg"] > 45.0
     g = gains_dict(design)
-    assert np.allclose(g["lateral"]["law_decrab"]["He"], dec.He, rtol=0, atol=0)
+    assert np.allclose(g["lateral"]["law_" + law.split("_")[1]]["He"], dec.He, rtol=0, atol=0)
 
 
-def test_unknown_decrab_weight_is_refused():
+@pytest.mark.parametrize("table, key", [("decrab_weights", "p_dsp"), ("track_weights", "ym")])
+def test_unknown_phase_law_weight_is_refused(table, key):
+    """A misspelt weight of the decrab law or of the track law (docs/autopilot.md 7.13)."""
     cfg, _ = load_config()
     cfg = copy.deepcopy(cfg)
-    cfg["lateral"]["decrab_weights"] = {"p_dsp": 3.0}
-    with pytest.raises(ValueError, match=r"decrab_weights\] \['p_dsp'\]"):
+    cfg["lateral"][table] = {key: 3.0}
+    with pytest.raises(ValueError, match=rf"{table}\] \['{key}'\]"):
         run_design(cfg)
 
 
@@ -75,8 +80,9 @@ def test_rudder_moment_noise_adds_the_rudder_effect_column(design):
 
 
 def test_another_airframe_keeps_one_lateral_law():
-    """The decrab weights were chosen on the B-737's campaign: the MD-11's design (its own file
-    sets none) has no decrab law, and its gains file none."""
+    """The decrab and track weights were chosen on the B-737's landings: the MD-11's design (its
+    own file sets none) has neither phase law, and its gains file neither."""
     md11 = run_design(aircraft="md11")
-    assert "lateral_decrab" not in md11.laws
-    assert "law_decrab" not in gains_dict(md11)["lateral"]
+    assert "lateral_decrab" not in md11.laws and "lateral_track" not in md11.laws
+    lat = gains_dict(md11)["lateral"]
+    assert "law_decrab" not in lat and "law_track" not in lat

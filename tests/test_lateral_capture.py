@@ -229,7 +229,7 @@ def test_a_replanned_capture_path_starts_at_the_estimate_with_the_path_s_bank_an
 
 
 def test_the_autopilot_replans_the_capture_path_from_its_estimates_at_the_replan_times():
-    """Autopilot._replan_capture: no re-plan before the first of guidance.LOC_REPLAN_TIMES; at
+    """Autopilot._replan_capture: no re-plan before the first of its re-plan times; at
     it the path continues from the estimated offset and cross-track velocity with the old path's
     acceleration and jerk; one re-plan per time; a new capture (another y0, y0dot, tau) starts
     over on its own path."""
@@ -248,9 +248,9 @@ def test_the_autopilot_replans_the_capture_path_from_its_estimates_at_the_replan
     assert z[5] * ap.U0 == pytest.approx(-7.5, abs=1e-9)
     ap._replan_capture(t_r + 0.1, {**e, "y": 50.0})        # not a re-plan time: kept
     assert ap.loc_replan[1] == 1 and ap.loc_replan[3][0] == -7.5
-    for k in gd.LOC_REPLAN_TIMES[1:]:
+    for k in gd.LOC_REPLAN_TIMES[1:]:        # (with a track law only those up to its start: 7.13)
         ap._replan_capture(k * tau, e)
-    assert ap.loc_replan[1] == len(gd.LOC_REPLAN_TIMES)
+    assert ap.loc_replan[1] == len(ap._replan_times)
     ap._replan_capture(100.0 * tau, {**e, "y": 50.0})      # after the last: kept
     assert ap.loc_replan[3][0] == -7.5
     ap.loc_y0 = -300.0                                      # another capture: its own path

@@ -269,6 +269,16 @@ class Autopilot:
         if ld is not None:
             self._law_fused["lat_decrab"] = self._fused_law(self.law_l_decrab, self.law_l_decrab["A"], np.zeros(7))
             self._lat_decrab = "lat_decrab"
+        # the lateral law flown in localizer track once the capture path is flown in, if the
+        # design has one (docs/autopilot.md 7.13)
+        lt = g["lateral"].get("law_track")
+        self._lat_track = "lat"
+        self._replan_times = gd.LOC_REPLAN_TIMES if lt is None else \
+            tuple(k for k in gd.LOC_REPLAN_TIMES if k <= gd.LOC_TRACK_LAW_TIME)
+        if lt is not None:
+            law_t = {k: _a(lt[k]) for k in ("He", "Hw", "Hz", "Hzeta", "A")}
+            self._law_fused["lat_track"] = self._fused_law(law_t, law_t["A"], np.zeros(7))
+            self._lat_track = "lat_track"
         self.Aw_lon = _a(lg["Aw"])
         self.Cw9 = _a(g["longitudinal"]["Cw9"])
         self._cw9_u, self._cw9_a = self.Cw9[0], self.Cw9[1]     # (the rows' views)
@@ -1092,13 +1102,14 @@ class Autopilot:
         return gd.localizer_capture_state(tc, y0, y0dot, tau, tail)
 
     def _replan_capture(self, tc: float, e: dict) -> None:
-        """At the capture path's re-plan times (guidance.LOC_REPLAN_TIMES) start the rest of
-        the path at the estimated offset and cross-track velocity, with the path's own
-        acceleration and jerk (docs/autopilot.md 7.12)."""
+        """At the capture path's re-plan times (guidance.LOC_REPLAN_TIMES; with a track law
+        those up to guidance.LOC_TRACK_LAW_TIME) start the rest of the path at the estimated
+        offset and cross-track velocity, with the path's own acceleration and jerk
+        (docs/autopilot.md 7.12, 7.13)."""
         key = (self.loc_y0, self.loc_y0dot, self.loc_tau)
         rp = self.loc_replan
         n = rp[1] if rp is not None and rp[0] == key else 0
-        times = gd.LOC_REPLAN_TIMES
+        times = self._replan_times
         if n < len(times) and tc >= times[n] * self.loc_tau:
             tail = self.loc_tail[1] if self.loc_tail is not None and self.loc_tail[0] == key else None
             _, _, acc, jerk = self._capture_state(tc, tail)
@@ -1249,7 +1260,14 @@ class Autopilot:
         # aileron at its stop and rolled the aircraft 23 deg off the held heading
         xl = entry.xl
         mode = self.lat_mode
-        axis = "lat_hold" if mode == gd.LAT_ARMED else self._lat_decrab if mode == gd.LAT_DECRAB else "lat"
+        if mode == gd.LAT_ARMED:
+            axis = "lat_hold"
+        elif mode == gd.LAT_DECRAB:
+            axis = self._lat_decrab
+        elif t - self.t_engage_lat >= gd.LOC_TRACK_LAW_TIME * self.loc_tau:   # (False for a NaN tau)
+            axis = self._lat_track
+        else:
+            axis = "lat"
         return self._feedback(axis, xl[:7], xl[7:13], z, zdot, eta)
 
     def _feedback(self, axis: str, x: list, W: list, z: list, zdot: list, eta: list) -> np.ndarray:

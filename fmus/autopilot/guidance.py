@@ -168,6 +168,14 @@ LOC_REPLAN_TIMES = tuple(float(k) for k in range(5, 15))
 #: settled 82 / 87 / 88 of Table 2's 100, but with 0.4 the calm head-wind rows (4 and 19, seed
 #: 3) swing back out of the band after 40 s (48.9 s) (docs/autopilot.md 7.12)
 LOC_REPLAN_RATIO = 0.5
+#: from this multiple of the capture path's time constant after the capture (25.6 s for Table
+#: 2's 3.2 s) to the decrab the law is the design's localizer-track law ([lateral.track_weights],
+#: a tighter offset), if it has one; the path is then re-planned no more (LOC_REPLAN_TIMES up to
+#: this one only): a re-plan restarts the path at the aircraft, where a tighter offset loop has
+#: nothing to pull against. In Table 2's turbulence the re-plans on to 14 tau let a gust's
+#: 2.3 m stall stand for 5 s, and the aircraft then closed the line at 0.3 m/s (docs/autopilot.md
+#: 7.13)
+LOC_TRACK_LAW_TIME = 8.0
 
 
 def localizer_replanned_state(t: float, start: tuple, tau: float) -> tuple[float, float, float, float]:

@@ -61,7 +61,8 @@ def _bryson(value: float, scale: float = 1.0) -> float:
 
 def lateral_weights(dp: DesignPoint, cfg: dict, overrides: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Q, R of the lateral law from [lateral.weights] and [lateral.control]; overrides: weights
-    that replace some of [lateral.weights] (the decrab law's [lateral.decrab_weights])."""
+    that replace some of [lateral.weights] (the phase laws' [lateral.decrab_weights],
+    [lateral.track_weights])."""
     w = {**cfg["lateral"]["weights"], **(overrides or {})}
     c = cfg["lateral"]["control"]
     U0 = dp.U0
@@ -152,16 +153,20 @@ def design_laws(dp: DesignPoint, cfg: dict) -> dict[str, AxisLaw]:
     Qg, Rg = longitudinal_weights(dp, cfg)
     lon = design_axis("longitudinal_3d", dp.lon3d, Qg, Rg, longitudinal_Az(dp), T, with_z=True)
     laws = {"lateral": lat, "longitudinal": lon}
-    decrab = cfg["lateral"].get("decrab_weights")
-    if decrab:
-        # the law flown from the decrab on (docs/autopilot.md 7.10): the same model and paths,
-        # some weights replaced (a tighter roll rate against the roll gusts near the ground)
-        unknown = sorted(set(decrab) - set(cfg["lateral"]["weights"]))
+    # the phase laws: the same model and paths, some weights replaced. From the decrab on
+    # (docs/autopilot.md 7.10) a tighter roll rate against the roll gusts near the ground; in
+    # localizer track, once the capture path is flown in (7.13), a tighter offset against the
+    # turbulence
+    for table, law_name in (("decrab_weights", "lateral_decrab"), ("track_weights", "lateral_track")):
+        over = cfg["lateral"].get(table)
+        if not over:
+            continue
+        unknown = sorted(set(over) - set(cfg["lateral"]["weights"]))
         if unknown:
-            raise ValueError(f"design configuration: [lateral.decrab_weights] {unknown}: not keys of "
+            raise ValueError(f"design configuration: [lateral.{table}] {unknown}: not keys of "
                              f"[lateral.weights] ({', '.join(cfg['lateral']['weights'])})")
-        Qd, Rd = lateral_weights(dp, cfg, decrab)
-        laws["lateral_decrab"] = design_axis("lateral_decrab", dp.lat, Qd, Rd, dp.lat.A.copy(), T, with_z=False)
+        Qp, Rp = lateral_weights(dp, cfg, over)
+        laws[law_name] = design_axis(law_name, dp.lat, Qp, Rp, dp.lat.A.copy(), T, with_z=False)
     for law, key in ((law, name.split("_")[0]) for name, law in laws.items()):
         k = float(cfg[key].get("gust_feedforward", 1.0))
         law.Hw_optimal = law.Hw.copy()

@@ -112,9 +112,9 @@ def aircraft_config(aircraft, config: str | Path | None = None) -> tuple[dict, s
     if path.resolve() == aircraft_data.DEFAULT_PATH.resolve():
         return cfg, text
     cfg = dict(cfg, design={k: v for k, v in cfg["design"].items() if k not in CONFIG_DESIGN_POINT})
-    # the decrab law's weights were chosen on the B-737's campaign (docs/autopilot.md 7.10): another
-    # airframe flies its one lateral law to touchdown unless its own file sets them
-    cfg["lateral"] = {k: v for k, v in cfg["lateral"].items() if k != "decrab_weights"}
+    # the phase laws' weights were chosen on the B-737's landings (docs/autopilot.md 7.10, 7.13):
+    # another airframe flies its one lateral law to touchdown unless its own file sets them
+    cfg["lateral"] = {k: v for k, v in cfg["lateral"].items() if k not in ("decrab_weights", "track_weights")}
     cfg, text = _scale_controls(cfg, text, aircraft_data.load(path))
     over = path.with_name(path.name[: -len(aircraft_data.SUFFIX)] + "_design.toml")
     if over.is_file():
@@ -237,8 +237,8 @@ def gains_dict(design: Design) -> dict:
         },
         "lateral": {"law": _law_json(lat_law),
                     "filter": _filter_json(design.filters["lateral"], design.gain_sets["lateral"]),
-                    **({"law_decrab": _law_json(design.laws["lateral_decrab"])}
-                       if "lateral_decrab" in design.laws else {})},
+                    **{f"law_{ph}": _law_json(design.laws[f"lateral_{ph}"])
+                       for ph in ("decrab", "track") if f"lateral_{ph}" in design.laws}},
         "longitudinal": {"law": _law_json(lon_law), "A9": _m(dp.lon.A), "B9": _m(dp.lon.B),
                          "D9": _m(dp.lon.D), "Cw9": _m(dp.lon.Cw),
                          "filter": _filter_json(design.filters["longitudinal"],

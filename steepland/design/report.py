@@ -233,9 +233,10 @@ def report_lines(design: Design) -> list[str]:
                  "phase margin at crossover:")
         L.append("    input          state feedback (no filter, no delay)       | implemented "
                  "(filter + one-sample prediction)")
-        for law_name in [axis] + ([f"{axis}_decrab"] if f"{axis}_decrab" in design.laws else []):
+        for law_name in [axis] + [f"{axis}_{ph}" for ph in ("decrab", "track") if f"{axis}_{ph}" in design.laws]:
             if law_name != axis:
-                L.append(f"    the decrab law ({law_name}, [lateral.decrab_weights]):")
+                ph = law_name.split("_")[1]
+                L.append(f"    the {ph} law ({law_name}, [lateral.{ph}_weights]):")
             for r_ in loop_margins(design, law_name):
                 L.append(f"    {r_['input']:14s} GM {r_['sf_gm_low_db']:6.1f}/{r_['sf_gm_db']:+5.1f} dB "
                          f"PM {r_['sf_pm_deg']:5.1f} deg at {r_['sf_wc']:5.2f} rad/s | "
