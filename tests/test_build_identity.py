@@ -219,7 +219,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
-    "autopilot": "d2be7886db2853d597de5a1e3aa7e589cef0e04e420f33a0c6929c392a01dc3b",
+    "autopilot": "f59cc641832f9f9a82c40b5362e1749dffa290c5cea46e1bebed43cfed815d45",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

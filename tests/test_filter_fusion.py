@@ -52,7 +52,7 @@ def _separate_feedback(ap, axis, x, W, z, zdot, eta):
     Hzeta (zeta - eta), the longitudinal state and path less the trim (sec. 8.6), the heading
     hold's zeta rows 2 and 5 equal to eta's."""
     lat = axis.startswith("lat")
-    L = ap.law_l_decrab if axis == "lat_decrab" else ap.law_l if lat else ap.law_g
+    L = {"lat_decrab": ap.law_l_decrab, "lat_track": ap.law_l_track}.get(axis) or (ap.law_l if lat else ap.law_g)
     x, W, z, zdot, eta = (np.asarray(v, float) for v in (x, W, z, zdot, eta))
     zeta = zdot - (L["A"] if lat else L["Az"]) @ z
     if axis == "lat_hold":

@@ -272,12 +272,12 @@ class Autopilot:
         # the lateral law flown in localizer track once the capture path is flown in, if the
         # design has one (docs/autopilot.md 7.13)
         lt = g["lateral"].get("law_track")
+        self.law_l_track = None if lt is None else {k: _a(lt[k]) for k in ("He", "Hw", "Hz", "Hzeta", "A")}
         self._lat_track = "lat"
         self._replan_times = gd.LOC_REPLAN_TIMES if lt is None else \
             tuple(k for k in gd.LOC_REPLAN_TIMES if k <= gd.LOC_TRACK_LAW_TIME)
         if lt is not None:
-            law_t = {k: _a(lt[k]) for k in ("He", "Hw", "Hz", "Hzeta", "A")}
-            self._law_fused["lat_track"] = self._fused_law(law_t, law_t["A"], np.zeros(7))
+            self._law_fused["lat_track"] = self._fused_law(self.law_l_track, self.law_l_track["A"], np.zeros(7))
             self._lat_track = "lat_track"
         self.Aw_lon = _a(lg["Aw"])
         self.Cw9 = _a(g["longitudinal"]["Cw9"])
