@@ -200,6 +200,13 @@ The autopilot's for issue 12 (session 25, branch `s25-md11`, docs/autopilot.md 7
 glideslope capture path's acceleration bounded (guidance.capture_plan) and the longitudinal
 law's first elevator command beyond the stops continued from the one before (a decaying offset):
 neither acts in the default landing, the touchdown unchanged.
+The autopilot's and the landing re-recorded for issue 11 item 5 (session 25, branch `s25-loc`,
+docs/autopilot.md 7.13: the gains file's lateral.law_track, a tighter offset, flown from 8
+capture time constants after the capture to the decrab, the capture path re-planned up to then
+only): seed 1 lands 397.42 m past the GPIP instead of 397.43 m, at 0.669 instead of 0.673 m/s;
+the pin before was time 110.36960472009306, x_rwy 397.4254135759551, y_rwy 0.07612085169283386,
+sink_rate 0.6727698398363868, theta 0.10660910605594157, phi 0.033353220487197736, psi
+0.007755833985149527, speed 57.443040784214475.
 """
 
 from __future__ import annotations
@@ -223,14 +230,14 @@ SOURCE_DIGESTS = {
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.36960472009306,
-    "x_rwy": 397.4254135759551,
-    "y_rwy": 0.07612085169283386,
-    "sink_rate": 0.6727698398363868,
-    "theta": 0.10660910605594157,
-    "phi": 0.033353220487197736,
-    "psi": 0.007755833985149527,
-    "speed": 57.443040784214475,
+    "time": 110.35180364267903,
+    "x_rwy": 397.41899434855094,
+    "y_rwy": 0.008374218616058901,
+    "sink_rate": 0.6687186125400446,
+    "theta": 0.10646255607211742,
+    "phi": 0.033378496979841805,
+    "psi": 0.007900506651055374,
+    "speed": 57.46250731557923,
     "contact": 1.0,
 }
 
