@@ -185,14 +185,16 @@ class _StateMemo:
     than the arithmetic on them), and, once computed, its velocity / U0 (from _eta), its
     estimates (_estimates), the wind states' u' (_wind_u), and the ground-effect forcing
     (_eta) with the steady-wind xi it was computed with, the throttle lever
-    (_throttle_lever) and, from the flare on, the gear height (_vertical_path, for outputs)."""
+    (_throttle_lever), from the flare on, the gear height (_vertical_path, for outputs), and
+    the six longitudinal wind states xo[9:15] (`w`: the path, the law and outputs read them;
+    one slice a step, not four)."""
 
-    __slots__ = ("Xl", "Xo", "xl", "xo", "vel", "est", "wind_u", "ge", "ge_xi", "lever", "gear")
+    __slots__ = ("Xl", "Xo", "xl", "xo", "vel", "est", "wind_u", "ge", "ge_xi", "lever", "gear", "w")
 
     def __init__(self, Xl, Xo, xl: list, xo: list):
         self.Xl, self.Xo = Xl, Xo
         self.xl, self.xo = xl, xo
-        self.vel = self.est = self.wind_u = self.ge = self.ge_xi = self.lever = self.gear = None
+        self.vel = self.est = self.wind_u = self.ge = self.ge_xi = self.lever = self.gear = self.w = None
 
 
 class Autopilot:
@@ -455,8 +457,17 @@ class Autopilot:
         """Cw9[0] W: what the longitudinal wind states add to u' (_dot6), once per
         state a step (_vertical_path's eq 115 and outputs' airspeed read it)."""
         if entry.wind_u is None:
-            entry.wind_u = _dot6(self._cw9_u_row, entry.xo[9:15])
+            entry.wind_u = _dot6(self._cw9_u_row, self._winds6(entry))
         return entry.wind_u
+
+    @staticmethod
+    def _winds6(entry: "_StateMemo") -> list:
+        """The state's six longitudinal wind states xo[9:15] (its entry's `w`), sliced once. (The
+        hot callers test `entry.w` themselves: a call costs more than the slice.)"""
+        w = entry.w
+        if w is None:
+            w = entry.w = entry.xo[9:15]
+        return w
 
     def _rate_head_wind(self, Xl, Xo) -> float:
         """The head wind along u (/U0) the flare's air-path pitch rate reads: eq 115's wind
@@ -1272,10 +1283,15 @@ class Autopilot:
         z5 = (-h_d + self.tan_g0 * x) / U0
         z5dot = (-hdot_d + self.tan_g0 * xdot) / U0                         # eq 121
         _, _, _, xi_lon = self.eta_pred
-        z2 = self.du_app - (self._wind_u(entry) + xi_lon[0])   # eq 115 at V_app
+        W = entry.w
+        if W is None:                                # (_winds6 without its call)
+            W = entry.w = entry.xo[9:15]
+        wind_u = entry.wind_u
+        if wind_u is None:                           # (_wind_u without its call)
+            wind_u = entry.wind_u = _dot6(self._cw9_u_row, W)
+        z2 = self.du_app - (wind_u + xi_lon[0])   # eq 115 at V_app
         if retard:
             z2 = self.flare_ctl.speed_reference(z2, e["u"], U0)
-        W = entry.xo[9:15]
         z2dot = self._z2dot(W)                                              # eq 116
         e3 = self.kin.eta3d(self.eta_pred[1])
         th_d, _, d_T, d_s = self._equilibrium(z2, z5dot, W, e3).tolist()
@@ -1338,11 +1354,16 @@ class Autopilot:
         # same). About the design mass's origin with the trim's force as forcing instead, Hzeta
         # turned it into a steady elevator and throttle rate (-0.18 rad, +0.32 rad/s at 48 t
         # on the path): the speed ran 8 m/s above V_app (x_trim3 in _fused_law's "lon")
-        u = self._feedback("lon", x3, xo[9:15], z, zdot, eta)
-        du = self.gs_gust.command(self.vert_mode in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK), self.dHw_lon, Xo[9:15])
-        if du is not None:
-            u = u + du
-        u[0] += self._engage_offset(t, float(u[0]))
+        u = self._feedback("lon", x3, entry.w, z, zdot, eta)   # (entry.w: _vertical_path's)
+        gs_gust = self.gs_gust
+        if gs_gust.k > 0.0:          # (off, its command is None: not asked)
+            du = gs_gust.command(self.vert_mode in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK), self.dHw_lon, Xo[9:15])
+            if du is not None:
+                u = u + du
+        # (once the law flies without a bumpless offset the offset is 0.0, and u[0] + 0.0 is u[0]
+        # unless u[0] is -0.0 exactly: every term of its product zero, the command's sign of zero)
+        if not self.lon_flying or self.lon_bump == self.lon_bump:
+            u[0] += self._engage_offset(t, float(u[0]))
         if self.vert_mode >= gd.VERT_FLARE:
             u = u + self.flare_ctl.gust_command(self.dHw_lon, Xo[9:15], self._flare_ground_effect(Xl, Xo))
             u[0] += self.long_elevator
@@ -1469,8 +1490,9 @@ class Autopilot:
         # (the estimates that are state elements read from the lists: the same floats, no dict look-up)
         phi, psi, beta, u, alpha = xl[0], xl[1], xl[2], xo[1], xo[2]
         x_e, h_e = e["x"], e["h"]
-        u_a = u + self._wind_u(entry) + xi_o[0]
-        a_a = alpha + _dot6(self._cw9_a_row, xo[9:15]) + xi_o[1]
+        w = entry.w or self._winds6(entry)        # (a list of six floats, never empty; set by _vertical_path)
+        u_a = u + (entry.wind_u if entry.wind_u is not None else self._wind_u(entry)) + xi_o[0]
+        a_a = alpha + _dot6(self._cw9_a_row, w) + xi_o[1]
         # products, not ** 2: a diverged filter's estimate must overflow to inf (published as 0)
         # rather than raise OverflowError from the float power
         u1 = 1.0 + u_a
