@@ -216,7 +216,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
-    "autopilot": "22e3391a267b8a66ab9c6effdf24c7380c2d98a97aa21edd7974e4d6fdc5f6a3",
+    "autopilot": "85dbd85abf7c73f410be48b6803d734fac43cf7fafa4ac95ca5f885ea5fc5786",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

@@ -182,11 +182,24 @@ def _quadruple_pole(t: float, y: float, v: float, acc: float, jerk: float,
                     tau: float) -> tuple[float, float, float, float]:
     """(offset, rate, acceleration, jerk) at t of (c0 + c1 t + c2 t^2 + c3 t^3) exp(-t/tau),
     the c chosen so that it starts at (y, v, acc, jerk)."""
+    return quadruple_pole_at(t, quadruple_pole_coefficients(y, v, acc, jerk, tau))
+
+
+def quadruple_pole_coefficients(y: float, v: float, acc: float, jerk: float,
+                                tau: float) -> tuple[float, float, float, float, float]:
+    """(1 / tau, c0, c1, c2, c3) of _quadruple_pole's path from (y, v, acc, jerk): fixed by its
+    start, so a caller that evaluates one path at many times may make them once."""
     a = 1.0 / tau
     c0 = y
     c1 = v + a * c0
     c2 = 0.5 * (acc + 2.0 * a * c1 - a * a * c0)
     c3 = (jerk + 6.0 * a * c2 - 3.0 * a * a * c1 + a * a * a * c0) / 6.0
+    return a, c0, c1, c2, c3
+
+
+def quadruple_pole_at(t: float, coefficients: tuple) -> tuple[float, float, float, float]:
+    """_quadruple_pole at t, of the path whose quadruple_pole_coefficients are given."""
+    a, c0, c1, c2, c3 = coefficients
     f = math.exp(-t * a)
     P = c0 + (c1 + (c2 + c3 * t) * t) * t
     dP = c1 + (2.0 * c2 + 3.0 * c3 * t) * t
