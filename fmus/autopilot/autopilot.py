@@ -836,7 +836,7 @@ class Autopilot:
             XlA, XoA, eta_next, t_app = Xl1, Xo1, self.eta_pred, self.t + T
         self.X_out = (XlA, XoA)
         self.eta_out = self.eta_pred         # eta at X_out (outputs() reports it)
-        if self.out.get("filter_initialized"):
+        if self.qbar.on and self.out.get("filter_initialized"):   # (off, its k is constant: k_qbar)
             self.k_qbar = self.qbar.update(self.out["airspeed_est"])   # the last step's estimate
         # the command, from the prediction (eq 109), as Python floats (the products with
         # k_qbar are numpy's element-wise ones, the same IEEE multiplications)
@@ -989,9 +989,14 @@ class Autopilot:
         elif vm == gd.VERT_GS_CAPTURE:
             if abs(below) < 1.0 and abs(e["vz"] - e["vx"] * self.tan_gs) < 0.3:
                 self.vert_mode = gd.VERT_GS_TRACK
-        if self.turb.active and self.vert_mode == gd.VERT_GS_TRACK:
-            self.turb.update(xo[self._i_w1])       # (float(Xo[i]): the list's value)
-        if self.vert_mode in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK) and e["h"] <= self.turb.flare_height(p["flare_height"]):
+        turb = self.turb
+        turb_active = turb.active
+        if turb_active and self.vert_mode == gd.VERT_GS_TRACK:
+            turb.update(xo[self._i_w1])       # (float(Xo[i]): the list's value)
+        # (not active, its level is 0 and the flare height the nominal + height_rise * 0.0, the
+        # nominal: height_rise is finite)
+        if self.vert_mode in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK) and \
+                e["h"] <= (turb.flare_height(p["flare_height"]) if turb_active else p["flare_height"]):
             self.vert_mode = gd.VERT_FLARE
             self.t_flare = t
             if self.turb.level > 0.0:   # (0 when not active: the nominal path)
@@ -1347,12 +1352,14 @@ class Autopilot:
         # saw (pitch rate, speed and bank estimates back to the elevator and throttle), and in
         # a tail wind or in turbulence near the ground it drove hard touchdowns with the
         # elevator at its stop (docs/autopilot.md 7.5)
-        eta = list(self.eta_pred[1])
+        e = self.eta_pred[1]
         xi_u, xi_a, _ = self.eta_pred[3]
-        E0, E1 = self.kin.D_lon0, self.kin.D_lon1
-        for i in range(4):
-            eta[i] = E0[i] * xi_u + E1[i] * xi_a
-        eta = self.kin.eta3d(eta)
+        kin = self.kin
+        E0, E1 = kin.D_lon0, kin.D_lon1
+        # rows 0-3 the paper's D xi, the rest Kinematics.eta3d's of eta_lon (written out: no copy,
+        # loop or call; the same expressions)
+        eta = [E0[0] * xi_u + E1[0] * xi_a, E0[1] * xi_u + E1[1] * xi_a, E0[2] * xi_u + E1[2] * xi_a,
+               E0[3] * xi_u + E1[3] * xi_a, e[5] + kin.tan_g0 * e[4], e[6], e[7], e[8]]
         xo = entry.xo
         x3 = self._x3d(xo)
         # the law about this mass's trim (sec. 8.6): the design problem, its state and path
