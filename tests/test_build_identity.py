@@ -216,7 +216,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "14c41eff7b2c6a7facf699b16d10166fa2f650de4b98aa168be2ae3305ac6837",
-    "autopilot": "de8f0c8729ff5c16bd9917f4cb6f899b6df5a5e67bdb5a4d73ee182ddb4a4135",
+    "autopilot": "3036ba4078971c477d7e2e843f9eee69d3376cb776798458c5e56e692fac25e5",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

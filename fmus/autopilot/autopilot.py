@@ -793,7 +793,8 @@ class Autopilot:
         el_ok = ok["mls_elevation"] and ok["mls_range"] and ok["mls_azimuth"]
         self.gain_set = self._select_gain_set(h_est, radar_ok, el_ok)
         yl, ml, yo, mo = self._measurements(v, ok, h_est, xo_pred)
-        self._warn_inputs(ok, self.lat.used["approach"], self.lon.used[self.gain_set])
+        if self.bad or ok is not _ALL_GOOD:       # (else _warn_inputs has nothing to say: not called)
+            self._warn_inputs(ok, self.lat.used["approach"], self.lon.used[self.gain_set])
         # the commands, lists of Python floats, for the filters' products (AxisFilter: unpacking
         # an array's numpy scalars costs more than floats)
         ul, ul_prev, uo, uo_prev = self.u_lat, self.u_lat_prev, self.u_lon, self.u_lon_prev
@@ -1321,10 +1322,10 @@ class Autopilot:
         # through Hzeta (aileron gains -12.9 and -15.2 on the psi and beta rows) they close
         # a loop the design never saw, and with a bank beyond about 15 deg, pitch and yaw
         # rates and a speed above U0 it rolled the aircraft over (docs/autopilot.md 7.3)
-        eta = list(self.eta_pred[0])
+        e = self.eta_pred[0]
         xi_b = self.eta_pred[2][0]
         D0 = self.kin.D_lat0
-        eta[0], eta[1], eta[2] = D0[0] * xi_b, D0[1] * xi_b, D0[2] * xi_b
+        eta = [D0[0] * xi_b, D0[1] * xi_b, D0[2] * xi_b, e[3], e[4], e[5], e[6]]   # (eta_lat's 7 rows)
         # heading hold: sideslip and offset are not goals, so their rows' disturbances (the
         # steady-wind projection and the position row's kinematics, both from a steady-wind
         # estimate that is still converging: a 24 kt head wind read as 53 kt at 15 s) are not
