@@ -185,14 +185,16 @@ class _StateMemo:
     than the arithmetic on them), and, once computed, its velocity / U0 (from _eta), its
     estimates (_estimates), the wind states' u' (_wind_u), and the ground-effect forcing
     (_eta) with the steady-wind xi it was computed with, the throttle lever
-    (_throttle_lever) and, from the flare on, the gear height (_vertical_path, for outputs)."""
+    (_throttle_lever), from the flare on, the gear height (_vertical_path, for outputs), and
+    the six longitudinal wind states xo[9:15] (`w`: the path, the law and outputs read them;
+    one slice a step, not four)."""
 
-    __slots__ = ("Xl", "Xo", "xl", "xo", "vel", "est", "wind_u", "ge", "ge_xi", "lever", "gear")
+    __slots__ = ("Xl", "Xo", "xl", "xo", "vel", "est", "wind_u", "ge", "ge_xi", "lever", "gear", "w")
 
     def __init__(self, Xl, Xo, xl: list, xo: list):
         self.Xl, self.Xo = Xl, Xo
         self.xl, self.xo = xl, xo
-        self.vel = self.est = self.wind_u = self.ge = self.ge_xi = self.lever = self.gear = None
+        self.vel = self.est = self.wind_u = self.ge = self.ge_xi = self.lever = self.gear = self.w = None
 
 
 class Autopilot:
@@ -398,6 +400,7 @@ class Autopilot:
         self.loc_tau = math.nan            # capture path time constant (NaN: no path)
         self.loc_tail = None               # (y0, y0dot, tau, the path's tail start) (_capture_z)
         self.loc_replan = None             # ((y0, y0dot, tau), re-plans made, time, start) (_replan_capture)
+        self._replan_poles = None          # (loc_replan, its tail's quadruple_pole_coefficients) (_capture_state)
         self.parallel_logged = False       # the parallel-offset warning was given
         self.t_decrab = math.nan
         self.t_flare = math.nan
@@ -465,8 +468,17 @@ class Autopilot:
         """Cw9[0] W: what the longitudinal wind states add to u' (_dot6), once per
         state a step (_vertical_path's eq 115 and outputs' airspeed read it)."""
         if entry.wind_u is None:
-            entry.wind_u = _dot6(self._cw9_u_row, entry.xo[9:15])
+            entry.wind_u = _dot6(self._cw9_u_row, self._winds6(entry))
         return entry.wind_u
+
+    @staticmethod
+    def _winds6(entry: "_StateMemo") -> list:
+        """The state's six longitudinal wind states xo[9:15] (its entry's `w`), sliced once. (The
+        hot callers test `entry.w` themselves: a call costs more than the slice.)"""
+        w = entry.w
+        if w is None:
+            w = entry.w = entry.xo[9:15]
+        return w
 
     def _rate_head_wind(self, Xl, Xo) -> float:
         """The head wind along u (/U0) the flare's air-path pitch rate reads: eq 115's wind
@@ -791,7 +803,8 @@ class Autopilot:
         el_ok = ok["mls_elevation"] and ok["mls_range"] and ok["mls_azimuth"]
         self.gain_set = self._select_gain_set(h_est, radar_ok, el_ok)
         yl, ml, yo, mo = self._measurements(v, ok, h_est, xo_pred)
-        self._warn_inputs(ok, self.lat.used["approach"], self.lon.used[self.gain_set])
+        if self.bad or ok is not _ALL_GOOD:       # (else _warn_inputs has nothing to say: not called)
+            self._warn_inputs(ok, self.lat.used["approach"], self.lon.used[self.gain_set])
         # the commands, lists of Python floats, for the filters' products (AxisFilter: unpacking
         # an array's numpy scalars costs more than floats)
         ul, ul_prev, uo, uo_prev = self.u_lat, self.u_lat_prev, self.u_lon, self.u_lon_prev
@@ -834,7 +847,7 @@ class Autopilot:
             XlA, XoA, eta_next, t_app = Xl1, Xo1, self.eta_pred, self.t + T
         self.X_out = (XlA, XoA)
         self.eta_out = self.eta_pred         # eta at X_out (outputs() reports it)
-        if self.out.get("filter_initialized"):
+        if self.qbar.on and self.out.get("filter_initialized"):   # (off, its k is constant: k_qbar)
             self.k_qbar = self.qbar.update(self.out["airspeed_est"])   # the last step's estimate
         # the command, from the prediction (eq 109), as Python floats (the products with
         # k_qbar are numpy's element-wise ones, the same IEEE multiplications)
@@ -987,9 +1000,14 @@ class Autopilot:
         elif vm == gd.VERT_GS_CAPTURE:
             if abs(below) < 1.0 and abs(e["vz"] - e["vx"] * self.tan_gs) < 0.3:
                 self.vert_mode = gd.VERT_GS_TRACK
-        if self.turb.active and self.vert_mode == gd.VERT_GS_TRACK:
-            self.turb.update(xo[self._i_w1])       # (float(Xo[i]): the list's value)
-        if self.vert_mode in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK) and e["h"] <= self.turb.flare_height(p["flare_height"]):
+        turb = self.turb
+        turb_active = turb.active
+        if turb_active and self.vert_mode == gd.VERT_GS_TRACK:
+            turb.update(xo[self._i_w1])       # (float(Xo[i]): the list's value)
+        # (not active, its level is 0 and the flare height the nominal + height_rise * 0.0, the
+        # nominal: height_rise is finite)
+        if self.vert_mode in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK) and \
+                e["h"] <= (turb.flare_height(p["flare_height"]) if turb_active else p["flare_height"]):
             self.vert_mode = gd.VERT_FLARE
             self.t_flare = t
             if self.turb.level > 0.0:   # (0 when not active: the nominal path)
@@ -1154,7 +1172,12 @@ class Autopilot:
         y0, y0dot, tau = self.loc_y0, self.loc_y0dot, self.loc_tau
         rp = self.loc_replan
         if rp is not None and rp[0] == (y0, y0dot, tau) and tc >= rp[2]:
-            return gd.localizer_replanned_state(tc - rp[2], rp[3], tau)
+            # gd.localizer_replanned_state with the re-plan's pole coefficients made once per
+            # re-plan (the same expressions: the same floats), not twice a step
+            poles = self._replan_poles
+            if poles is None or poles[0] is not rp:
+                poles = self._replan_poles = (rp, gd.quadruple_pole_coefficients(*rp[3], gd.LOC_REPLAN_RATIO * tau))
+            return gd.quadruple_pole_at(max(tc - rp[2], 0.0), poles[1])
         return gd.localizer_capture_state(tc, y0, y0dot, tau, tail)
 
     def _replan_capture(self, tc: float, e: dict) -> None:
@@ -1284,10 +1307,15 @@ class Autopilot:
         z5 = (-h_d + self.tan_g0 * x) / U0
         z5dot = (-hdot_d + self.tan_g0 * xdot) / U0                         # eq 121
         _, _, _, xi_lon = self.eta_pred
-        z2 = self.du_app - (self._wind_u(entry) + xi_lon[0])   # eq 115 at V_app
+        W = entry.w
+        if W is None:                                # (_winds6 without its call)
+            W = entry.w = entry.xo[9:15]
+        wind_u = entry.wind_u
+        if wind_u is None:                           # (_wind_u without its call)
+            wind_u = entry.wind_u = _dot6(self._cw9_u_row, W)
+        z2 = self.du_app - (wind_u + xi_lon[0])   # eq 115 at V_app
         if retard:
             z2 = self.flare_ctl.speed_reference(z2, e["u"], U0)
-        W = entry.xo[9:15]
         z2dot = self._z2dot(W)                                              # eq 116
         e3 = self.kin.eta3d(self.eta_pred[1])
         th_d, _, d_T, d_s = self._equilibrium(z2, z5dot, W, e3).tolist()
@@ -1306,10 +1334,10 @@ class Autopilot:
         # through Hzeta (aileron gains -12.9 and -15.2 on the psi and beta rows) they close
         # a loop the design never saw, and with a bank beyond about 15 deg, pitch and yaw
         # rates and a speed above U0 it rolled the aircraft over (docs/autopilot.md 7.3)
-        eta = list(self.eta_pred[0])
+        e = self.eta_pred[0]
         xi_b = self.eta_pred[2][0]
         D0 = self.kin.D_lat0
-        eta[0], eta[1], eta[2] = D0[0] * xi_b, D0[1] * xi_b, D0[2] * xi_b
+        eta = [D0[0] * xi_b, D0[1] * xi_b, D0[2] * xi_b, e[3], e[4], e[5], e[6]]   # (eta_lat's 7 rows)
         # heading hold: sideslip and offset are not goals, so their rows' disturbances (the
         # steady-wind projection and the position row's kinematics, both from a steady-wind
         # estimate that is still converging: a 24 kt head wind read as 53 kt at 15 s) are not
@@ -1344,12 +1372,14 @@ class Autopilot:
         # saw (pitch rate, speed and bank estimates back to the elevator and throttle), and in
         # a tail wind or in turbulence near the ground it drove hard touchdowns with the
         # elevator at its stop (docs/autopilot.md 7.5)
-        eta = list(self.eta_pred[1])
+        e = self.eta_pred[1]
         xi_u, xi_a, _ = self.eta_pred[3]
-        E0, E1 = self.kin.D_lon0, self.kin.D_lon1
-        for i in range(4):
-            eta[i] = E0[i] * xi_u + E1[i] * xi_a
-        eta = self.kin.eta3d(eta)
+        kin = self.kin
+        E0, E1 = kin.D_lon0, kin.D_lon1
+        # rows 0-3 the paper's D xi, the rest Kinematics.eta3d's of eta_lon (written out: no copy,
+        # loop or call; the same expressions)
+        eta = [E0[0] * xi_u + E1[0] * xi_a, E0[1] * xi_u + E1[1] * xi_a, E0[2] * xi_u + E1[2] * xi_a,
+               E0[3] * xi_u + E1[3] * xi_a, e[5] + kin.tan_g0 * e[4], e[6], e[7], e[8]]
         xo = entry.xo
         x3 = self._x3d(xo)
         # the law about this mass's trim (sec. 8.6): the design problem, its state and path
@@ -1357,11 +1387,16 @@ class Autopilot:
         # same). About the design mass's origin with the trim's force as forcing instead, Hzeta
         # turned it into a steady elevator and throttle rate (-0.18 rad, +0.32 rad/s at 48 t
         # on the path): the speed ran 8 m/s above V_app (x_trim3 in _fused_law's "lon")
-        u = self._feedback("lon", x3, xo[9:15], z, zdot, eta)
-        du = self.gs_gust.command(self.vert_mode in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK), self.dHw_lon, Xo[9:15])
-        if du is not None:
-            u = u + du
-        u[0] += self._engage_offset(t, float(u[0]))
+        u = self._feedback("lon", x3, entry.w, z, zdot, eta)   # (entry.w: _vertical_path's)
+        gs_gust = self.gs_gust
+        if gs_gust.k > 0.0:          # (off, its command is None: not asked)
+            du = gs_gust.command(self.vert_mode in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK), self.dHw_lon, Xo[9:15])
+            if du is not None:
+                u = u + du
+        # (once the law flies without a bumpless offset the offset is 0.0, and u[0] + 0.0 is u[0]
+        # unless u[0] is -0.0 exactly: every term of its product zero, the command's sign of zero)
+        if not self.lon_flying or self.lon_bump == self.lon_bump:
+            u[0] += self._engage_offset(t, float(u[0]))
         if self.vert_mode >= gd.VERT_FLARE:
             u = u + self.flare_ctl.gust_command(self.dHw_lon, Xo[9:15], self._flare_ground_effect(Xl, Xo))
             u[0] += self.long_elevator
@@ -1488,8 +1523,9 @@ class Autopilot:
         # (the estimates that are state elements read from the lists: the same floats, no dict look-up)
         phi, psi, beta, u, alpha = xl[0], xl[1], xl[2], xo[1], xo[2]
         x_e, h_e = e["x"], e["h"]
-        u_a = u + self._wind_u(entry) + xi_o[0]
-        a_a = alpha + _dot6(self._cw9_a_row, xo[9:15]) + xi_o[1]
+        w = entry.w or self._winds6(entry)        # (a list of six floats, never empty; set by _vertical_path)
+        u_a = u + (entry.wind_u if entry.wind_u is not None else self._wind_u(entry)) + xi_o[0]
+        a_a = alpha + _dot6(self._cw9_a_row, w) + xi_o[1]
         # products, not ** 2: a diverged filter's estimate must overflow to inf (published as 0)
         # rather than raise OverflowError from the float power
         u1 = 1.0 + u_a
