@@ -223,7 +223,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "af6c99d5f9ce932ce71e96b73dbb04261b95f2704983277bf23ee6e19cca7e2c",
-    "autopilot": "7997de90603ffec659ce5577075937b95077126892c201c06445c367978456a5",
+    "autopilot": "89a39546eb65e7fc60f7304624318537907796cbc506598eb179eed113a78e00",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

@@ -61,3 +61,23 @@ def test_row_15_seed_5_keeps_its_touchdown_near_the_aim_point_when_perturbed():
     # a calm row reads below the band: the integral's rate is the nominal one
     calm = _row(1, 5, FACTOR)
     assert calm.autopilot.turb.level == 0.0 and calm.autopilot.flare_ctl.k_int == k
+
+
+def test_the_integrators_input_is_clipped_and_a_small_error_integrates_at_full_rate():
+    g = {"flare_integral_rate": 0.3, "flare_integral_limit": 8.0}
+    clipped, free = FlareControl(dict(g, flare_integral_error_limit=0.25), 0.1), FlareControl(g, 0.1)
+    for h in (0.1, 0.86):   # a lift bias's steady 0.1 m, a gust's 0.86 m
+        clipped.reset(), free.reset()
+        for _ in range(30):
+            hc, hf = clipped.height_command(h, 0.0, 1.0), free.height_command(h, 0.0, 1.0)
+        e = min(h, 0.25)
+        assert clipped.integral == pytest.approx(30 * 0.1 * e)
+        assert hc == pytest.approx(-0.3 * 30 * 0.1 * e) and hf == pytest.approx(-0.3 * 30 * 0.1 * h)
+
+
+def test_row_15_seed_5_lands_near_the_aim_point_with_the_clipped_input():
+    # measured in process: 319.1 m unclipped (FMI 319 m), 406.6 m at 0.25 m (sec. 8.17)
+    without = _row(15, 5, {"flare_integral_error_limit": 0.0})
+    with_ = _row(15, 5, {"flare_integral_error_limit": 0.25})
+    assert without.touchdown["x"] < 330.0
+    assert 360.0 < with_.touchdown["x"] < 440.0

@@ -91,6 +91,10 @@ class FlareControl:
         self.k_int = self.k_int_nominal = float(guidance.get("flare_integral_rate", 0.0))
         self.int_limit = float(guidance.get("flare_integral_limit", 0.0))
         self.int_gear_height = float(guidance.get("flare_integral_gear_height", 0.0))
+        # m: the integrator's input (h - h_d) clipped at +-this (0: not clipped): a lift bias's
+        # small steady error integrates at the full rate, a gust's large transient one is capped
+        # (docs/autopilot.md sec. 8.17)
+        self.int_error_limit = float(guidance.get("flare_integral_error_limit", 0.0))
         self.gust_ff = float(guidance.get("flare_gust_feedforward", 0.0))
         self.gust_tau = float(guidance.get("flare_gust_time_constant_s", 0.0))
         # the filter's own wind estimate's share of the feed-forward and its low-pass, once the
@@ -275,7 +279,10 @@ class FlareControl:
             return h_d
         bound = self.int_limit / self.k_int
         if self.int_gear_height <= 0.0 or gear_height <= self.int_gear_height:
-            self.integral = min(max(self.integral + (h - h_d) * self.T, -bound), bound)
+            e = h - h_d
+            if self.int_error_limit > 0.0:
+                e = min(max(e, -self.int_error_limit), self.int_error_limit)
+            self.integral = min(max(self.integral + e * self.T, -bound), bound)
         return h_d - self.k_int * self.integral
 
     def update_retard(self, gear_height: float) -> bool:

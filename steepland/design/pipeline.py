@@ -255,7 +255,7 @@ def gains_dict(design: Design) -> dict:
             "flare_aim_x": float(gd["flare_aim_x"]),
             **{k: float(gd[k]) for k in ("flare_integral_rate", "flare_integral_limit", "flare_gust_feedforward", "flare_gust_time_constant_s",
                                          "flare_retard_gear_height", "flare_retard_rate_dps",
-                                         "flare_retard_speed_drop", "flare_integral_gear_height",
+                                         "flare_retard_speed_drop", "flare_integral_gear_height", "flare_integral_error_limit",
                                          "flare_final_sink_rate_max", "flare_final_target_x", "flare_final_steer",
                                          "flare_final_follow_down", "flare_final_steer_target_x", "flare_pitch_rate_air_path",
                                          "flare_final_integral_restart", "flare_speed_hold_gain_deg_per_mps",
