@@ -344,5 +344,5 @@ def test_pitch_floor_bounds_the_nose_down_share_by_the_attitude():
     off = FlareControl({**g, "flare_pitch_floor_elevator_deg_per_deg": 0.0}, 0.1)
     assert off.pitch_floor(d(6.0), d(-3.0), 2.0) == d(6.0)
     design = FlareControl(load_gains()["guidance"], 0.1)                       # design: on (sec. 8.14)
-    assert design.pitch_floor(d(6.0), d(3.0), 2.0) == pytest.approx(d(2.0))    # 2 deg floor, gain 2
-    assert design.pitch_floor(d(6.0), d(-3.0), 2.0) == pytest.approx(-d(10.0))
+    assert design.pitch_floor(d(6.0), d(1.0), 2.0) == pytest.approx(d(2.0))    # 0 deg floor, gain 2
+    assert design.pitch_floor(d(6.0), d(-3.0), 2.0) == pytest.approx(-d(6.0))

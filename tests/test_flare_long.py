@@ -110,8 +110,9 @@ def _old_law(gains: dict) -> dict:
 # (docs/autopilot.md secs. 8.13-8.14, on since session 25): landings of the int24a 2,000-run
 # campaign that met the runway nose gear first with the long-landing protection latched (in
 # process, the law before: 1060 level 3, -0.66 deg, 487.7 m past the GPIP; 523 level 5, -3.21 deg,
-# 3.20 m/s, 450.5 m) land on the main gear with a positive attitude with the design's law (+0.50
-# deg, 498.6 m; +1.05 deg, 1.31 m/s, 477.3 m), inside the long limit.
+# 3.20 m/s, 450.5 m) land on the main gear with the design's law, inside the long limit (with
+# the floor at 0 deg since sec. 8.14's last paragraph: -0.10 deg, 1.53 m/s, 492.2 m; -0.18 deg,
+# 2.27 m/s, 464.6 m; with it at 2 deg +0.50 and +1.05 deg).
 @pytest.mark.parametrize("run", [1060, 523])
 def test_the_pitch_floor_turns_nose_first_landings_into_main_gear_ones(robustness, run):
     params = robustness.parameters(run)
@@ -121,9 +122,25 @@ def test_the_pitch_floor_turns_nose_first_landings_into_main_gear_ones(robustnes
     td_on = fly(loop_scenario(params), gains=gains).touchdown
     assert td_off["happened"] and td_on["happened"]
     assert td_off["contact"] == 2 and td_off["theta"] < 0.0, td_off                 # nose gear first
-    assert td_on["contact"] == 1 and td_on["theta"] > 0.0, td_on                    # main gear first
+    assert td_on["contact"] == 1 and td_on["theta"] > td_off["theta"] + 0.5e-2, td_on  # main gear first
     assert td_on["sink_rate"] < SINK_MAX, td_on
     assert td_on["x"] < LONG_MAX, td_on                                            # and not long
+
+
+# The floor's attitude at 0 deg, not 2 (sec. 8.14's last paragraph): with 2 deg the floor held
+# near-limit landings of the int25a campaign up through the float and they landed just past the
+# long limit; run 1364 (level 3) in process 825.0 m past the threshold with 2 deg, 814.9 m with 0.
+def test_the_pitch_floor_at_level_attitude_keeps_a_near_limit_landing_inside(robustness):
+    params = robustness.parameters(1364)
+    gains = load_gains()
+    assert gains["guidance"]["flare_pitch_floor_deg"] == 0.0
+    at_2 = copy.deepcopy(gains)
+    at_2["guidance"]["flare_pitch_floor_deg"] = 2.0
+    td_2 = fly(loop_scenario(params), gains=at_2).touchdown
+    td_0 = fly(loop_scenario(params), gains=gains).touchdown
+    assert td_2["happened"] and td_0["happened"]
+    assert td_2["x"] > LONG_MAX and td_0["x"] < LONG_MAX - 5.0, (td_2, td_0)
+    assert td_0["contact"] == 1 and td_0["sink_rate"] < SINK_MAX, td_0
 
 
 # The balloon watch alone (sec. 8.14): level-5 runs of the int24a campaign that nearly touched,
