@@ -223,7 +223,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "af6c99d5f9ce932ce71e96b73dbb04261b95f2704983277bf23ee6e19cca7e2c",
-    "autopilot": "91ef02718e6347486c90f72fb29b13432b3b0a98366ecf9c34da28a2a575061a",
+    "autopilot": "9b2c5ddd1235d875df3988a77ce429cda067832a3532d44209c4bb20bc05a694",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

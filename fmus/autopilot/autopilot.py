@@ -28,7 +28,7 @@ from steepland.runtime.mls import MlsGeometry, mls_position
 from . import guidance as gd
 from .approach_speed import approach_speed, trim_offset
 from .elevation_bias import ElevationBias
-from .filters import _PACK, AxisFilter
+from .filters import _PACK_INTO, AxisFilter
 from .flare_control import FlareControl
 from .glideslope_gust import GlideslopeGust
 from .ground_effect_model import GroundEffectModel
@@ -38,8 +38,6 @@ from .kinematics import Kinematics
 from .qbar_schedule import DynamicPressureSchedule
 from .saturation_gain import SaturationGain
 from .turbulence_level import TurbulenceLevel
-
-_frombuffer = np.frombuffer
 
 GAINS_FILE = "autopilot_gains.json"
 #: m: the most height above the flare path at its engagement the law corrects by itself
@@ -172,13 +170,6 @@ def _dot6(c: tuple, w: list) -> float:
     return c0 * w0 + c1 * w1 + c2 * w2 + c3 * w3 + c4 * w4 + c5 * w5
 
 
-def _floats(*values) -> np.ndarray:
-    """The array of the floats given: packed as native doubles and read by np.frombuffer (the
-    same bits; as the filters' products, filters._PACK). Cheaper than np.fromiter on a list
-    (which skipped np.array's type discovery): no list is built, struct converts in C."""
-    return _frombuffer(_PACK[len(values)](*values))
-
-
 class _StateMemo:
     """What one step has worked out of one filter state (Autopilot._state_memo): the states
     as lists of Python floats (tolist is one C call; numpy scalars read one by one cost more
@@ -305,6 +296,9 @@ class Autopilot:
         # = [M_inv e4 | -M_inv a_u | -M_inv DCw | -M_inv] [hdot6; u_d; W; eta3[rows]]
         Mi = self.eq_M_inv
         self._eq_fused = np.hstack([Mi[:, 3:4], -(Mi @ self.eq_a_u)[:, None], -(Mi @ self.eq_DCw), -Mi])
+        # the vectors of _feedback's and _equilibrium's products, by length, packed in place
+        # (as the filters' products: filters._PACK_INTO); each is read only by its one product
+        self._vec = {K.shape[1]: np.zeros(K.shape[1]) for K in (*self._law_fused.values(), self._eq_fused)}
         self.ratio_loc = gu["eq111_ratio"]
         self.ratio_gs = gu["gs_capture_ratio"]
         # the capture path's acceleration bound (m/s^2): the design's, else the guidance default
@@ -650,7 +644,11 @@ class Autopilot:
         # of floats or an array, eta3's rows a slice if they are consecutive (a comprehension is a call)
         span = self._eq_span
         rows = eta3[span[0]:span[1]] if span is not None else [eta3[i] for i in self.eq_rows]
-        return self._eq_fused.dot(_floats(hdot6, u_d, *W, *rows))
+        K = self._eq_fused
+        n = K.shape[1]
+        v = self._vec[n]
+        _PACK_INTO[n](v, 0, hdot6, u_d, *W, *rows)
+        return K.dot(v)
 
     # ---- preprocessing ------------------------------------------------------------------
 
@@ -1360,8 +1358,11 @@ class Autopilot:
         A z, as one product (_fused_law) on [x; W; z; zdot; eta; 1] (lists of floats). What z,
         zdot and eta hold, in which mode, is the law's (above); only the products are fused
         here."""
-        K = self._law_fused[axis]                   # (_floats' packing, without its call)
-        return K.dot(_frombuffer(_PACK[K.shape[1]](*x, *W, *z, *zdot, *eta, 1.0)))
+        K = self._law_fused[axis]
+        n = K.shape[1]
+        v = self._vec[n]
+        _PACK_INTO[n](v, 0, *x, *W, *z, *zdot, *eta, 1.0)
+        return K.dot(v)
 
     def _longitudinal_law(self, t, Xl, Xo, entry: "_StateMemo") -> np.ndarray:
         z, zdot = self._vertical_path(t, Xl, Xo, entry)

@@ -16,9 +16,11 @@ gemv call (the same bits), but `@` goes through the matmul ufunc's dispatch firs
 costs 0.5 to 0.8 us more a call than these 6- to 35-column products themselves (measured
 on this machine, numpy 2.4; the autopilot's step makes about 20 of them).
 
-Each product's vector is packed from Python floats (struct, native doubles: the same bits) and
-read by np.frombuffer, not np.concatenate'd: 7.5 k instructions against 14.9 k for a 30-entry
-vector of a state array and two lists (callgrind, numpy 2.4). The filter keeps the float lists
+Each product's vector is packed from Python floats (struct, native doubles: the same bits), not
+np.concatenate'd: 7.5 k instructions against 14.9 k for a 30-entry vector of a state array and
+two lists (callgrind, numpy 2.4, with pack and np.frombuffer). It is packed in place
+(Struct.pack_into) into an array the filter keeps per length, read only by the product after
+it: that saves a bytes object and an np.frombuffer array, about 0.6 k instructions a product. The filter keeps the float lists
 (tolist) of the last prediction and estimate it made, each with its array (`floats`): the
 product after it, the next step's update and the autopilot's state memo read them instead of
 converting the state again. That holds because nothing changes a filter state in place (the
@@ -33,19 +35,17 @@ import numpy as np
 
 from .innovation_gate import innovation_sd
 
-_frombuffer = np.frombuffer
 
-
-class _Packers(dict):
-    """n -> the pack function of n native doubles (struct.Struct, made on first use). A module
-    table, not the filter's attribute: the FMU state codec saves data, not functions."""
+class _PackersInto(dict):
+    """n -> the pack_into function of n native doubles (struct.Struct, made on first use). A
+    module table, not the filter's attribute: the FMU state codec saves data, not functions."""
 
     def __missing__(self, n: int):
-        pack = self[n] = struct.Struct(f"{n}d").pack
-        return pack
+        pack_into = self[n] = struct.Struct(f"{n}d").pack_into
+        return pack_into
 
 
-_PACK = _Packers()
+_PACK_INTO = _PackersInto()
 
 
 class AxisFilter:
@@ -92,6 +92,10 @@ class AxisFilter:
         # the products' vector lengths: [X; u_prev; y], [X; u; eta], [X; u_early; u; eta]
         k, e = self.Gamma.shape[1], self.Psi.shape[1]
         self._n_update, self._n_step, self._n_held = n + k + m, n + k + e, n + 2 * k + e
+        # the products' vectors, packed in place (struct pack_into: the same bits as a pack
+        # and np.frombuffer, without a new bytes object and array a product); each is read
+        # only by the one product after its packing, so one per length and filter will do
+        self._vec = {j: np.zeros(j) for j in (self._n_update, self._n_step, self._n_held)}
         self.index = {s: i for i, s in enumerate(self.states)}
         self.gate = None           # an InnovationGate, set by its owner
 
@@ -142,7 +146,9 @@ class AxisFilter:
             X, (a, xs) = self.X, self._x_floats     # (floats(X) without the call when X is it)
             if a is not X:
                 xs = self.floats(X)
-            r = self._update_matrix[gain_set].dot(_frombuffer(_PACK[self._n_update](*xs, *u_prev, *y)))
+            v = self._vec[self._n_update]
+            _PACK_INTO[self._n_update](v, 0, *xs, *u_prev, *y)
+            r = self._update_matrix[gain_set].dot(v)
             rl = r.tolist()
             nu = rl[:m]
             mask = used if self.gate is None else self.gate.screen(nu, used, gain_set)
@@ -182,9 +188,13 @@ class AxisFilter:
         if a is not Xbar:
             xs = self.floats(Xbar)
         if u_early is None:
-            X = self._step_matrix.dot(_frombuffer(_PACK[self._n_step](*xs, *u, *eta)))
+            v = self._vec[self._n_step]
+            _PACK_INTO[self._n_step](v, 0, *xs, *u, *eta)
+            X = self._step_matrix.dot(v)
         else:
-            X = self._step_matrix_held.dot(_frombuffer(_PACK[self._n_held](*xs, *u_early, *u, *eta)))
+            v = self._vec[self._n_held]
+            _PACK_INTO[self._n_held](v, 0, *xs, *u_early, *u, *eta)
+            X = self._step_matrix_held.dot(v)
         self.X = X
         self._x_floats = (X, X.tolist())       # (the step's memo and the next update read them)
         return X
@@ -194,4 +204,6 @@ class AxisFilter:
         a, xs = self._x_floats              # (floats(X) without the call when X is the prediction)
         if a is not X:
             xs = self.floats(X)
-        return self._half_matrix.dot(_frombuffer(_PACK[self._n_step](*xs, *u, *eta)))
+        v = self._vec[self._n_step]
+        _PACK_INTO[self._n_step](v, 0, *xs, *u, *eta)
+        return self._half_matrix.dot(v)
