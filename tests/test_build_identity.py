@@ -223,7 +223,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "af6c99d5f9ce932ce71e96b73dbb04261b95f2704983277bf23ee6e19cca7e2c",
-    "autopilot": "6fd50e276069113062637177051a593fd15b39dc4c44defe1659c80426763a62",
+    "autopilot": "06497b6a152a7756a27235f0cd24c33ab3d148776aa1f227b2046ea1a8b37ed2",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

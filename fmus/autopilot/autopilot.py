@@ -394,7 +394,7 @@ class Autopilot:
         self.loc_tau = math.nan            # capture path time constant (NaN: no path)
         self.loc_tail = None               # (y0, y0dot, tau, the path's tail start) (_capture_z)
         self.loc_replan = None             # ((y0, y0dot, tau), re-plans made, time, start) (_replan_capture)
-        self._replan_poles = None          # (loc_replan, its tail's quadruple_pole_coefficients) (_capture_state)
+        self._replan_poles = None          # (loc_replan, its localizer_replan_coefficients) (_capture_state)
         self.parallel_logged = False       # the parallel-offset warning was given
         self.t_decrab = math.nan
         self.t_flare = math.nan
@@ -1170,12 +1170,11 @@ class Autopilot:
         y0, y0dot, tau = self.loc_y0, self.loc_y0dot, self.loc_tau
         rp = self.loc_replan
         if rp is not None and rp[0] == (y0, y0dot, tau) and tc >= rp[2]:
-            # gd.localizer_replanned_state with the re-plan's pole coefficients made once per
-            # re-plan (the same expressions: the same floats), not twice a step
+            # the re-plan's pole coefficients made once per re-plan, not twice a step
             poles = self._replan_poles
             if poles is None or poles[0] is not rp:
-                poles = self._replan_poles = (rp, gd.quadruple_pole_coefficients(*rp[3], gd.LOC_REPLAN_RATIO * tau))
-            return gd.quadruple_pole_at(max(tc - rp[2], 0.0), poles[1])
+                poles = self._replan_poles = (rp, gd.localizer_replan_coefficients(rp[3], tau))
+            return gd.localizer_replanned_state(tc - rp[2], rp[3], tau, poles[1])
         return gd.localizer_capture_state(tc, y0, y0dot, tau, tail)
 
     def _replan_capture(self, tc: float, e: dict) -> None:

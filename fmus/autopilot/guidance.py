@@ -268,10 +268,19 @@ LOC_REPLAN_RATIO = 0.5
 LOC_TRACK_LAW_TIME = 8.0
 
 
-def localizer_replanned_state(t: float, start: tuple, tau: float) -> tuple[float, float, float, float]:
+def localizer_replan_coefficients(start: tuple, tau: float) -> tuple[float, float, float, float, float]:
+    """The quadruple_pole_coefficients of a re-plan of the capture path of time constant tau
+    that started at `start` = (offset, rate, acceleration, jerk): fixed by the re-plan, so a
+    caller that evaluates it every step may make them once (Autopilot._capture_state)."""
+    return quadruple_pole_coefficients(*start, LOC_REPLAN_RATIO * tau)
+
+
+def localizer_replanned_state(t: float, start: tuple, tau: float,
+                              coefficients: tuple | None = None) -> tuple[float, float, float, float]:
     """(offset, rate, acceleration, jerk) t seconds after a re-plan of the capture path of
-    time constant tau that started at `start` = (offset, rate, acceleration, jerk)."""
-    return _quadruple_pole(max(t, 0.0), *start, LOC_REPLAN_RATIO * tau)
+    time constant tau that started at `start` = (offset, rate, acceleration, jerk);
+    `coefficients`: its localizer_replan_coefficients, if the caller keeps them."""
+    return quadruple_pole_at(max(t, 0.0), coefficients or localizer_replan_coefficients(start, tau))
 
 
 def _capture_path_peaks(y0: float, y0dot: float, tau: float) -> tuple[float, float]:
