@@ -196,7 +196,7 @@ gains keys, absent: off): the gains file and the touchdown unchanged.
 The autopilot's for issue 11 (session 24, branch `s24-nose`, docs/autopilot.md 8.13): the final
 segment's pitch-attitude floor (flare_control.pitch_floor, four new gains keys, its gain 0: off):
 the touchdown unchanged.
-The autopilot's for issue 12 (session 25, branch `s25-md11`, docs/autopilot.md 7.13): the
+The autopilot's for issue 12 (session 25, branch `s25-md11`, docs/autopilot.md 7.15): the
 glideslope capture path's acceleration bounded (guidance.capture_plan) and the longitudinal
 law's first elevator command beyond the stops continued from the one before (a decaying offset):
 neither acts in the default landing, the touchdown unchanged.
