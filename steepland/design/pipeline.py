@@ -71,11 +71,11 @@ FLARE_RATE_AND_FLOOR_KEYS = ("flare_pitch_rate_steady_wind", "flare_pitch_rate_w
 #: optional flare entries of sec. 8.13: the final segment's pitch-attitude floor (FlareControl.pitch_floor)
 PITCH_FLOOR_KEYS = ("flare_pitch_floor_deg", "flare_pitch_floor_gear_height", "flare_pitch_floor_elevator_deg_per_deg",
                     "flare_pitch_floor_elevator_max_deg")
-#: optional flare entries of sec. 8.12: the landing's margins for the turbulence measured on the glideslope
-#: (fmus/autopilot/turbulence_level.py)
 #: optional entries of sec. 7.15: the glideslope capture path's acceleration bound (g; absent: the
 #: autopilot's guidance.CAPTURE_ACCEL_MAX) and the bumpless engagement's time constant (s; absent: none)
 CAPTURE_BOUND_KEYS = ("gs_capture_accel_max_g", "engage_offset_tau_s")
+#: optional flare entries of sec. 8.12: the landing's margins for the turbulence measured on the glideslope
+#: (fmus/autopilot/turbulence_level.py)
 TURBULENCE_MARGIN_KEYS = ("flare_turbulence_rms_low", "flare_turbulence_rms_high", "flare_turbulence_sink_cut",
                           "flare_turbulence_height_rise", "flare_turbulence_aim_shift",
                           "flare_turbulence_integral_factor")
