@@ -21,6 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
+from final_segment_sink import _value  # noqa: E402
 from replay_runs import BOX, THRESHOLD  # noqa: E402
 
 from steepland.campaign.replay import loop_scenario  # noqa: E402
@@ -35,7 +36,8 @@ def pick(report: str, nose_first: bool, n_random: int, levels: set[int], seed: i
     """The runs of the campaign report: its nose- or airframe-first ones, its long ones (the
     gear's td_x_rwy, m past the GPIP, beyond the long limit), and n_random level-`levels`
     main-gear ones drawn with random.Random(seed); each run once, in that order."""
-    rows = list(csv.DictReader(open(report, newline="")))
+    with open(report, newline="") as f:
+        rows = list(csv.DictReader(f))
     nose = [int(r["run"]) for r in rows if r["td_contact"] in ("2", "3")]
     out = nose if nose_first else []
     if long:
@@ -74,17 +76,16 @@ def main() -> None:
     p.add_argument("--random", type=int, default=0)
     p.add_argument("--levels", type=int, nargs="*", default=[4, 5])
     p.add_argument("--seed", type=int, default=24)
-    p.add_argument("--set", nargs="*", default=[])
+    p.add_argument("--set", nargs="*", default=[], type=_value, metavar="KEY=VALUE")
     p.add_argument("--csv")
     a = p.parse_args()
     runs = list(a.runs) + (pick(a.report, a.nose_first, a.random, set(a.levels), a.seed, a.long) if a.report else [])
     gains = load_gains()
     guid = dict(gains["guidance"])
-    for kv in a.set:
-        k, v = kv.split("=")
+    for k, v in a.set:
         if k not in guid and not k.startswith("flare_pitch_floor_"):
-            raise SystemExit(f"--set {kv}: no guidance key {k} in the design gains")
-        guid[k] = float(v)
+            raise SystemExit(f"--set {k}={v}: no guidance key {k} in the design gains")
+        guid[k] = v
     gains = {**gains, "guidance": guid}
     camp = ResolvedCampaign(load(a.campaign), a.ssp)
     rows = []
