@@ -30,8 +30,7 @@ from flare_sink_estimate import NO_TURBULENCE, _row_scenario
 from steepland.cosim.closed_loop import fly
 from steepland.design.pipeline import TURBULENCE_MARGIN_KEYS
 from steepland_autopilot.autopilot import load_gains
-
-VERT_FINAL = 5
+from steepland_autopilot.guidance import VERT_FINAL
 
 
 def _value(text: str) -> tuple[str, float]:

@@ -23,15 +23,15 @@ import math
 import statistics
 
 import numpy as np
+from flare_sink_estimate import NO_TURBULENCE
 
 import steepland
 from steepland.ssp.scenarios import TABLE2
 from steepland_autopilot.approach_speed import approach_speed
 from steepland_autopilot.autopilot import load_gains
+from steepland_autopilot.guidance import VERT_FINAL
 
 SSP = None                   # the default system archive unless --ssp
-NO_TURBULENCE = (1, 4, 7, 10, 13, 16, 19, 20)
-VERT_FINAL = 5
 
 
 def _value(text: str):

@@ -9,9 +9,7 @@ the measurement of docs/autopilot.md sec. 8.13 (nose-first touchdowns).
 from __future__ import annotations
 
 import argparse
-import csv
 import math
-import random
 import sys
 from pathlib import Path
 
@@ -22,12 +20,19 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
 from final_segment_sink import _value  # noqa: E402
-from replay_runs import BOX, THRESHOLD  # noqa: E402
+from replay_runs import (  # noqa: E402
+    BOX,
+    THRESHOLD,
+    add_campaign_args,
+    draw,
+    fly_campaign_run,
+    guidance_gains,
+    read_report,
+    report_level,
+    write_rows,
+)
 
-from steepland.campaign.replay import loop_scenario  # noqa: E402
 from steepland.campaign.spec import ResolvedCampaign, load  # noqa: E402
-from steepland.cosim.closed_loop import fly  # noqa: E402
-from steepland_autopilot.autopilot import load_gains  # noqa: E402
 
 LONG_M, HARD = BOX["long_m"], BOX["sink_rate_max"]   # m past the threshold, m/s
 
@@ -36,8 +41,7 @@ def pick(report: str, nose_first: bool, n_random: int, levels: set[int], seed: i
     """The runs of the campaign report: its nose- or airframe-first ones, its long ones (the
     gear's td_x_rwy, m past the GPIP, beyond the long limit), and n_random level-`levels`
     main-gear ones drawn with random.Random(seed); each run once, in that order."""
-    with open(report, newline="") as f:
-        rows = list(csv.DictReader(f))
+    rows = read_report(report)
     nose = [int(r["run"]) for r in rows if r["td_contact"] in ("2", "3")]
     out = nose if nose_first else []
     if long:
@@ -45,14 +49,13 @@ def pick(report: str, nose_first: bool, n_random: int, levels: set[int], seed: i
                      and float(r["td_x_rwy"]) + THRESHOLD > LONG_M and int(r["run"]) not in out]
     if n_random:
         pool = [int(r["run"]) for r in rows if r["status"] == "ok" and r["td_contact"] == "1"
-                and int(float(r["p.wind.turbulence_level"])) in levels]
-        out = out + [run for run in sorted(random.Random(seed).sample(pool, n_random)) if run not in out]
+                and report_level(r) in levels]
+        out = out + [run for run in draw(pool, n_random, seed) if run not in out]
     return out
 
 
 def replay(camp: ResolvedCampaign, run: int, gains: dict) -> dict:
-    params = camp.parameters(run)
-    r = fly(loop_scenario(params, 400.0), gains=gains)
+    params, r = fly_campaign_run(camp, run, gains)
     td = r.touchdown
     row = {"run": run, "level": int(float(params["wind.turbulence_level"])), "landed": bool(td["happened"])}
     if td["happened"]:
@@ -65,10 +68,13 @@ def replay(camp: ResolvedCampaign, run: int, gains: dict) -> dict:
     return row
 
 
+def _refuse(key: str, value: float) -> None:
+    raise SystemExit(f"--set {key}={value}: no guidance key {key} in the design gains")
+
+
 def main() -> None:
     p = argparse.ArgumentParser()
-    p.add_argument("--campaign", default=str(ROOT / "campaigns/robustness.toml"))
-    p.add_argument("--ssp", default=str(ROOT / "build/steepland.ssp"))
+    add_campaign_args(p)
     p.add_argument("--runs", type=int, nargs="*", default=[])
     p.add_argument("--report")
     p.add_argument("--nose-first", action="store_true")
@@ -80,13 +86,7 @@ def main() -> None:
     p.add_argument("--csv")
     a = p.parse_args()
     runs = list(a.runs) + (pick(a.report, a.nose_first, a.random, set(a.levels), a.seed, a.long) if a.report else [])
-    gains = load_gains()
-    guid = dict(gains["guidance"])
-    for k, v in a.set:
-        if k not in guid and not k.startswith("flare_pitch_floor_"):
-            raise SystemExit(f"--set {k}={v}: no guidance key {k} in the design gains")
-        guid[k] = v
-    gains = {**gains, "guidance": guid}
+    gains = guidance_gains(a.set, "flare_pitch_floor_", _refuse)
     camp = ResolvedCampaign(load(a.campaign), a.ssp)
     rows = []
     for run in runs:
@@ -95,10 +95,7 @@ def main() -> None:
         print(row, flush=True)
     if a.csv:
         keys = sorted({k for r in rows for k in r}, key=lambda k: list(rows[0]).index(k) if k in rows[0] else 99)
-        with open(a.csv, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=keys)
-            w.writeheader()
-            w.writerows(rows)
+        write_rows(a.csv, rows, keys)
     landed = [r for r in rows if r["landed"]]
     print(f"runs {len(rows)}: nose/airframe first {sum(r['contact'] != 1 for r in landed)}, "
           f"negative pitch {sum(r['pitch_deg'] < 0 for r in landed)}, hard {sum(r['sink'] > HARD for r in landed)}, "

@@ -1,6 +1,11 @@
 """Replay campaign runs in-process (steepland.cosim.closed_loop, no FMI) with each run's
 parameters, to see their time histories and to try a change of the law on them.
 
+Also the parts the other replay tools (tools/nose_first.py, tools/touchdown_replay.py) share:
+a run flown again (fly_campaign_run), the design gains with [guidance] constants overridden
+(guidance_gains), runs picked from a report (read_report, report_level, draw,
+longest_and_random) and the rows written (write_rows).
+
 A run's parameter set is a function of the campaign file and the run index only
 (steepland.campaign.spec), so it is rebuilt here from the campaign file and mapped onto the
 in-process closed loop by steepland.campaign.replay.loop_scenario (the one mapping).
@@ -16,9 +21,12 @@ capture times and the largest bank before touchdown; pitch at touchdown. --csv w
 from __future__ import annotations
 
 import argparse
+import copy
 import csv
 import math
+import random
 import sys
+from collections.abc import Callable, Iterable
 from dataclasses import replace
 from pathlib import Path
 
@@ -29,7 +37,8 @@ sys.path.insert(0, str(ROOT))
 
 from steepland.campaign.replay import loop_scenario  # noqa: E402
 from steepland.campaign.spec import ResolvedCampaign, load  # noqa: E402
-from steepland.cosim.closed_loop import Scenario, fly  # noqa: E402
+from steepland.cosim.closed_loop import Run, Scenario, fly  # noqa: E402
+from steepland_autopilot.autopilot import load_gains  # noqa: E402
 
 #: the touchdown box of campaigns/robustness.toml's [report] (threshold 304.8 m before the GPIP)
 THRESHOLD = 304.8
@@ -73,19 +82,82 @@ def figures(run) -> dict:
     return out
 
 
+def add_campaign_args(ap: argparse.ArgumentParser) -> None:
+    """--campaign and --ssp: the campaign file whose runs are replayed and the system archive
+    its parameters are resolved on."""
+    ap.add_argument("--campaign", default=str(ROOT / "campaigns" / "robustness.toml"))
+    ap.add_argument("--ssp", default=str(ROOT / "build" / "steepland.ssp"))
+
+
+def fly_campaign_run(camp: ResolvedCampaign, run: int, gains: dict | None = None,
+                     t_max: float = 400.0) -> tuple[dict, Run]:
+    """Campaign run `run` flown again in process with its own draws: its full parameter set
+    (component.variable) and the flight (closed_loop.fly with these gains; None: the design's)."""
+    params = camp.parameters(run)
+    return params, fly(loop_scenario(params, t_max), gains=gains)
+
+
+def guidance_gains(overrides: Iterable[tuple[str, float]], new_prefix: str,
+                   refuse: Callable[[str, float], None]) -> dict:
+    """A copy of the design gains (load_gains) with these (key, value) [guidance] constants
+    set, in order. A key that is neither in [guidance] nor starts with new_prefix (the
+    constants a law reads with a default when absent) is handed to refuse(key, value), which
+    must raise (a tool's own message)."""
+    gains = copy.deepcopy(load_gains())
+    for key, value in overrides:
+        if key not in gains["guidance"] and not key.startswith(new_prefix):
+            refuse(key, value)
+        gains["guidance"][key] = value
+    return gains
+
+
+def read_report(path: str | Path) -> list[dict]:
+    """The rows of a campaign report's touchdowns.csv (`steepland campaign report`), as text."""
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def report_level(row: dict) -> int:
+    """The turbulence level of a report row (its column holds the level as a float's text)."""
+    return int(float(row["p.wind.turbulence_level"]))
+
+
+def draw(pool: list[int], n: int, seed: int) -> list[int]:
+    """n runs of pool drawn with random.Random(seed) (the order of pool matters), in run order."""
+    return sorted(random.Random(seed).sample(pool, n))
+
+
+def longest_and_random(report: str | Path, levels: set[int], n: int, seed: int,
+                       longest: int | None = None) -> list[int]:
+    """The `longest` (default n) longest landed runs of the report in these levels plus n
+    others drawn at random (draw, at most all the others), in run order."""
+    rows = [r for r in read_report(report) if r["landed"] == "true" and report_level(r) in levels]
+    rows.sort(key=lambda r: -float(r["td_x_rwy"]))
+    k = n if longest is None else longest
+    rest = [int(r["run"]) for r in rows[k:]]
+    return sorted([int(r["run"]) for r in rows[:k]] + draw(rest, min(n, len(rest)), seed))
+
+
 def lost_runs(report_csv: str | Path, levels: set[int]) -> list[int]:
     """Runs of a campaign report's touchdowns.csv that lost control at these turbulence levels."""
     out = []
-    with open(report_csv, newline="") as f:
-        for row in csv.DictReader(f):
-            if int(float(row["p.wind.turbulence_level"])) not in levels:
-                continue
-            failed = row["status"] != "ok" or row["landed"] != "true"
-            lost = failed or float(row["td_sink_rate"]) > BOX["sink_rate_max"] or \
-                abs(math.degrees(float(row["td_phi"]))) > LOSS_BANK_DEG
-            if lost:
-                out.append(int(row["run"]))
+    for row in read_report(report_csv):
+        if report_level(row) not in levels:
+            continue
+        failed = row["status"] != "ok" or row["landed"] != "true"
+        lost = failed or float(row["td_sink_rate"]) > BOX["sink_rate_max"] or \
+            abs(math.degrees(float(row["td_phi"]))) > LOSS_BANK_DEG
+        if lost:
+            out.append(int(row["run"]))
     return out
+
+
+def write_rows(path: str | Path, rows: list[dict], fieldnames: Iterable[str]) -> None:
+    """The rows as a CSV file with these columns (a row's other keys left out)."""
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(fieldnames), extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)
 
 
 def _value(text: str):
@@ -139,8 +211,7 @@ COLUMNS = ("run", "level", "hw", "cw", "landed", "in_box", "lost", "x_thr", "y",
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--campaign", default=str(ROOT / "campaigns" / "robustness.toml"))
-    ap.add_argument("--ssp", default=str(ROOT / "build" / "steepland.ssp"))
+    add_campaign_args(ap)
     ap.add_argument("--runs", type=int, nargs="*", default=[])
     ap.add_argument("--report", help="a campaign report's touchdowns.csv: replay its lost runs (--lost)")
     ap.add_argument("--levels", type=int, nargs="*", default=[1, 2, 3])
@@ -184,10 +255,7 @@ def main(argv=None) -> int:
     print(f"{n} runs: landed {sum(r['landed'] for r in rows)}, in box {sum(r['in_box'] for r in rows)}, "
           f"lost {sum(r['lost'] for r in rows)}")
     if args.csv:
-        with open(args.csv, "w", newline="") as fh:
-            wr = csv.DictWriter(fh, fieldnames=list(COLUMNS) + ["error"], extrasaction="ignore")
-            wr.writeheader()
-            wr.writerows(rows)
+        write_rows(args.csv, rows, list(COLUMNS) + ["error"])
     return 0
 
 

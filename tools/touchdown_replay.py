@@ -17,10 +17,8 @@ has 0.63 m there), NaN for a run that touched down on the flare path."""
 from __future__ import annotations
 
 import argparse
-import copy
 import csv
 import math
-import random
 import statistics as st
 import sys
 from pathlib import Path
@@ -31,31 +29,23 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
-from replay_runs import BOX, THRESHOLD  # noqa: E402
+from replay_runs import (  # noqa: E402
+    BOX,
+    THRESHOLD,
+    add_campaign_args,
+    fly_campaign_run,
+    guidance_gains,
+    longest_and_random,
+    write_rows,
+)
 
-from steepland.campaign.replay import loop_scenario  # noqa: E402
 from steepland.campaign.spec import ResolvedCampaign, load  # noqa: E402
-from steepland.cosim.closed_loop import fly  # noqa: E402
-from steepland_autopilot.autopilot import load_gains  # noqa: E402
 from steepland_autopilot.guidance import VERT_FINAL  # noqa: E402
 
 LONG_X = BOX["long_m"] - THRESHOLD   # m past the GPIP: 518.2 (campaigns/robustness.toml [report])
 WATCH_X = 480.0         # m: the long-landing protection's threshold, a tail margin to count
 COLUMNS = ("run", "level", "x", "sink", "pitch_deg", "mass", "cg_mac", "ground_effect", "head_wind",
            "handover_x", "handover_gear")
-
-
-def replay_set(report: str | Path, levels: set[int], n: int, seed: int, longest: int | None = None) -> list[int]:
-    """The `longest` (default n) longest landed runs of the report in these levels plus n
-    others at random."""
-    with open(report, newline="") as f:
-        rows = [r for r in csv.DictReader(f) if r["landed"] == "true"
-                and int(float(r["p.wind.turbulence_level"])) in levels]
-    rows.sort(key=lambda r: -float(r["td_x_rwy"]))
-    k = n if longest is None else longest
-    longest = [int(r["run"]) for r in rows[:k]]
-    rest = [int(r["run"]) for r in rows[k:]]
-    return sorted(longest + random.Random(seed).sample(rest, min(n, len(rest))))
 
 
 def handover(r) -> tuple[float, float]:
@@ -69,8 +59,7 @@ def handover(r) -> tuple[float, float]:
 
 
 def fly_run(rc: ResolvedCampaign, run: int, gains: dict) -> dict:
-    p = rc.parameters(run)
-    r = fly(loop_scenario(p), gains=gains)
+    p, r = fly_campaign_run(rc, run, gains)
     td = r.touchdown
     hx, hg = handover(r)
     return {"run": run, "level": int(p["wind.turbulence_level"]),
@@ -121,8 +110,7 @@ def _value(item: str, ap) -> tuple[str, float]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--report", help="a campaign report's touchdowns.csv (the runs to replay)")
-    ap.add_argument("--campaign", default=str(ROOT / "campaigns" / "robustness.toml"))
-    ap.add_argument("--ssp", default=str(ROOT / "build" / "steepland.ssp"))
+    add_campaign_args(ap)
     ap.add_argument("--levels", type=int, nargs="*", default=[1, 2, 3])
     ap.add_argument("-n", type=int, default=100, help="longest runs, and as many drawn at random")
     ap.add_argument("--seed", type=int, default=11, help="seed of the random draw of the others")
@@ -141,25 +129,18 @@ def main(argv=None) -> int:
         return 0
     if not args.report:
         ap.error("give --report (or --compare)")
-    gains = copy.deepcopy(load_gains())
-    for item in args.guidance:
-        name, value = _value(item, ap)
-        if name not in gains["guidance"] and not name.startswith("flare_"):
-            ap.error(f"--guidance {name}: not a flare constant of the gains' [guidance]")
-        gains["guidance"][name] = value
+    gains = guidance_gains((_value(item, ap) for item in args.guidance), "flare_",
+                           lambda name, _: ap.error(f"--guidance {name}: not a flare constant of the gains' [guidance]"))
     rc = ResolvedCampaign(load(Path(args.campaign)), Path(args.ssp))
     rows = []
-    for run in replay_set(args.report, set(args.levels), args.n, args.seed, args.longest):
+    for run in longest_and_random(args.report, set(args.levels), args.n, args.seed, args.longest):
         rows.append(fly_run(rc, run, gains))
         print(" ".join(f"{rows[-1][c]:.3f}" if isinstance(rows[-1][c], float) else str(rows[-1][c])
                        for c in COLUMNS), flush=True)
     for name, rs in by_level(rows):
         print(f"{name:8s} {summary(rs)}")
     if args.csv:
-        with open(args.csv, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=COLUMNS)
-            w.writeheader()
-            w.writerows(rows)
+        write_rows(args.csv, rows, COLUMNS)
     return 0
 
 
