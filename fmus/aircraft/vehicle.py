@@ -81,8 +81,8 @@ CONTACT_NONE, CONTACT_MAIN_GEAR, CONTACT_NOSE_GEAR, CONTACT_AIRFRAME = 0, 1, 2, 
 @dataclass
 class Touchdown:
     """The first contact of the airframe with the runway plane (on or off the runway: the
-    plane extends everywhere): when, where the CG was, its sink rate and speed over the
-    ground, the attitude and which part touched (CONTACT_*)."""
+    plane extends everywhere): when, where the CG was, its sink rate and speed relative to the
+    runway (Vehicle.speed_relative_to_runway), the attitude and which part touched (CONTACT_*)."""
     happened: bool = False
     time: float = math.nan
     x: float = math.nan
@@ -215,11 +215,14 @@ class Vehicle:
         _, _, _, vz = self.point_position(s, (0.0, 0.0, 0.0))
         td.sink_rate = vz
         td.theta, td.phi, td.psi = s[THETA], s[PHI], s[PSI]
-        td.speed = self.ground_speed_3d(s)
+        td.speed = self.speed_relative_to_runway(s)
         td.contact = contact
 
-    def ground_speed_3d(self, s) -> float:
-        """The CG's speed relative to the runway (m/s, all three components)."""
+    def speed_relative_to_runway(self, s) -> float:
+        """The CG's speed relative to the runway (m/s): the length of its runway-frame velocity,
+        the vertical component included (not the ground speed, its horizontal part). L_BE is
+        orthonormal, so this is hypot(u, v, w) up to rounding; the rotation stays because
+        td_speed's recorded values (tests/test_build_identity.py) are its bits."""
         l1, l2, l3 = euler_to_dcm(s[PHI], s[THETA], s[PSI])
         u, v, w = s[U], s[V], s[W]
         return math.hypot(*(l1[i] * u + l2[i] * v + l3[i] * w for i in range(3)))
