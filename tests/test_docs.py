@@ -46,3 +46,16 @@ def test_no_reference_outside_the_repository(page):
     text = page.read_text()
     for bad in ("/work/", "/tmp/", "/root/", "/home/", "../shared", "TOOLCHAIN.md", "ARCHITECTURE.md"):
         assert bad not in text, f"{page.name} mentions {bad}"
+
+
+def test_develop_layout_counts_the_modules():
+    """docs/develop.md's layout table: every folder of steepland/ and fmus/ that holds .py
+    files has a row, and its "now" count is the number of .py files in it."""
+    rows = re.findall(r"^\| `([\w/]+)/` \| [-\d]+ \| (\d+) \|", (DOCS / "develop.md").read_text(), re.M)
+    table = {folder: int(n) for folder, n in rows}
+    counts: dict[str, int] = {}
+    for top in ("steepland", "fmus"):
+        for path in (ROOT / top).rglob("*.py"):
+            folder = path.parent.relative_to(ROOT).as_posix()
+            counts[folder] = counts.get(folder, 0) + 1
+    assert table == counts
