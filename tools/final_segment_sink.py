@@ -20,17 +20,21 @@ long-landing protection latched in (docs/autopilot.md sec. 8.11).
 from __future__ import annotations
 
 import argparse
-import copy
 import math
 import statistics
 
 import numpy as np
 from flare_sink_estimate import NO_TURBULENCE, _row_scenario
+from replay_runs import guidance_gains
 
 from steepland.cosim.closed_loop import fly
 from steepland.design.pipeline import TURBULENCE_MARGIN_KEYS
-from steepland_autopilot.autopilot import load_gains
 from steepland_autopilot.guidance import VERT_FINAL
+
+
+def refuse_key(key: str, value: float) -> None:
+    """guidance_gains' refusal of a --set key that is no [guidance] constant."""
+    raise SystemExit(f"--set: {key!r} is not a [guidance] constant of the gains file")
 
 
 def _value(text: str) -> tuple[str, float]:
@@ -72,11 +76,7 @@ def main(argv=None) -> int:
     ap.add_argument("--no-ground-effect", action="store_true")
     ap.add_argument("--by-row", action="store_true")
     args = ap.parse_args(argv)
-    gains = copy.deepcopy(load_gains())
-    for key, value in args.set:
-        if key not in gains["guidance"] and key not in TURBULENCE_MARGIN_KEYS:
-            raise SystemExit(f"--set: {key!r} is not a [guidance] constant of the gains file")
-        gains["guidance"][key] = value
+    gains = guidance_gains(args.set, lambda key: key in TURBULENCE_MARGIN_KEYS, refuse_key)
     ge = 1.0
     if args.no_ground_effect:
         gains.pop("ground_effect", None)

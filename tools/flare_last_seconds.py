@@ -28,16 +28,15 @@ ground effect): an upper bound of what a law's elevator adds in the last second.
 from __future__ import annotations
 
 import argparse
-import copy
 import math
 
 import numpy as np
-from final_segment_sink import _value
+from final_segment_sink import _value, refuse_key
 from flare_sink_estimate import _row_scenario
+from replay_runs import guidance_gains
 
 from steepland.cosim.closed_loop import fly
 from steepland.runtime import aircraft_data
-from steepland_autopilot.autopilot import load_gains
 
 HIGH_TURBULENCE = (3, 6, 9, 12, 15, 18)
 LAGS = np.arange(0.0, 1.0001, 0.05)
@@ -108,11 +107,7 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--set", action="append", default=[], type=_value, metavar="KEY=VALUE")
     args = ap.parse_args(argv)
-    gains = copy.deepcopy(load_gains())
-    for key, value in args.set:
-        if key not in gains["guidance"]:
-            raise SystemExit(f"--set: {key!r} is not a [guidance] constant of the gains file")
-        gains["guidance"][key] = value
+    gains = guidance_gains(args.set, lambda key: False, refuse_key)
     runs = [landing(int(row), seed, gains) for row in args.rows.split(",") for seed in range(1, args.seeds + 1)]
     sink = np.array([r["sink"] for r in runs])
     x = np.array([r["x"] for r in runs])

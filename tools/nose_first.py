@@ -86,7 +86,7 @@ def main() -> None:
     p.add_argument("--csv")
     a = p.parse_args()
     runs = list(a.runs) + (pick(a.report, a.nose_first, a.random, set(a.levels), a.seed, a.long) if a.report else [])
-    gains = guidance_gains(a.set, "flare_pitch_floor_", _refuse)
+    gains = guidance_gains(a.set, lambda key: key.startswith("flare_pitch_floor_"), _refuse)
     camp = ResolvedCampaign(load(a.campaign), a.ssp)
     rows = []
     for run in runs:

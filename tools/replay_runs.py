@@ -97,15 +97,15 @@ def fly_campaign_run(camp: ResolvedCampaign, run: int, gains: dict | None = None
     return params, fly(loop_scenario(params, t_max), gains=gains)
 
 
-def guidance_gains(overrides: Iterable[tuple[str, float]], new_prefix: str,
+def guidance_gains(overrides: Iterable[tuple[str, float]], new_key: Callable[[str], bool],
                    refuse: Callable[[str, float], None]) -> dict:
     """A copy of the design gains (load_gains) with these (key, value) [guidance] constants
-    set, in order. A key that is neither in [guidance] nor starts with new_prefix (the
-    constants a law reads with a default when absent) is handed to refuse(key, value), which
-    must raise (a tool's own message)."""
+    set, in order. A key that is not in [guidance] and for which new_key(key) is false (the
+    tool's test for a constant a law reads with a default when absent) is handed to
+    refuse(key, value), which must raise (a tool's own message)."""
     gains = copy.deepcopy(load_gains())
     for key, value in overrides:
-        if key not in gains["guidance"] and not key.startswith(new_prefix):
+        if key not in gains["guidance"] and not new_key(key):
             refuse(key, value)
         gains["guidance"][key] = value
     return gains

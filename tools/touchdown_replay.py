@@ -129,7 +129,7 @@ def main(argv=None) -> int:
         return 0
     if not args.report:
         ap.error("give --report (or --compare)")
-    gains = guidance_gains((_value(item, ap) for item in args.guidance), "flare_",
+    gains = guidance_gains((_value(item, ap) for item in args.guidance), lambda name: name.startswith("flare_"),
                            lambda name, _: ap.error(f"--guidance {name}: not a flare constant of the gains' [guidance]"))
     rc = ResolvedCampaign(load(Path(args.campaign)), Path(args.ssp))
     rows = []
