@@ -10,17 +10,10 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
-
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tools"))
-
-from final_segment_sink import _value  # noqa: E402
-from replay_runs import (  # noqa: E402
+from final_segment_sink import _value
+from replay_runs import (
     BOX,
     THRESHOLD,
     add_campaign_args,
@@ -32,7 +25,7 @@ from replay_runs import (  # noqa: E402
     write_rows,
 )
 
-from steepland.campaign.spec import ResolvedCampaign, load  # noqa: E402
+from steepland.campaign.spec import ResolvedCampaign, load
 
 LONG_M, HARD = BOX["long_m"], BOX["sink_rate_max"]   # m past the threshold, m/s
 

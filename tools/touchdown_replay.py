@@ -24,12 +24,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tools"))
-
-from replay_runs import (  # noqa: E402
+from replay_runs import (
     BOX,
     THRESHOLD,
     add_campaign_args,
@@ -39,8 +34,8 @@ from replay_runs import (  # noqa: E402
     write_rows,
 )
 
-from steepland.campaign.spec import ResolvedCampaign, load  # noqa: E402
-from steepland_autopilot.guidance import VERT_FINAL  # noqa: E402
+from steepland.campaign.spec import ResolvedCampaign, load
+from steepland_autopilot.guidance import VERT_FINAL
 
 LONG_X = BOX["long_m"] - THRESHOLD   # m past the GPIP: 518.2 (campaigns/robustness.toml [report])
 WATCH_X = 480.0         # m: the long-landing protection's threshold, a tail margin to count
