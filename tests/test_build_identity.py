@@ -207,6 +207,13 @@ only): seed 1 lands 397.42 m past the GPIP instead of 397.43 m, at 0.669 instead
 the pin before was time 110.36960472009306, x_rwy 397.4254135759551, y_rwy 0.07612085169283386,
 sink_rate 0.6727698398363868, theta 0.10660910605594157, phi 0.033353220487197736, psi
 0.007755833985149527, speed 57.443040784214475.
+Re-recorded for the flare's pitch-attitude ceiling (branch `s26-b7long`, docs/autopilot.md
+sec. 8.18-b7long, on by default): the autopilot digest for the new code and gains; the ceiling
+never acts in the default landing (in process bit for bit with it on and off), and the touchdown
+moves by 4e-8 m only: fmus/autopilot/autopilot_gains.json is regenerated with `steepland design`
+on this machine, whose last digits differ from the file before (eq111_ratio 10.669264940553278 ->
+10.66926494055276; main's own build here lands 397.4189943128155 m, against its pin
+397.41899434855094 m).
 """
 
 from __future__ import annotations
@@ -223,21 +230,21 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "af6c99d5f9ce932ce71e96b73dbb04261b95f2704983277bf23ee6e19cca7e2c",
-    "autopilot": "06497b6a152a7756a27235f0cd24c33ab3d148776aa1f227b2046ea1a8b37ed2",
+    "autopilot": "db6598672bae9a8ef5b962fc1c9e9fc62a1522ecb437e75d3bda2a9a9b3f98f6",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.35180364267903,
-    "x_rwy": 397.41899434855094,
-    "y_rwy": 0.008374218616058901,
-    "sink_rate": 0.6687186125400446,
-    "theta": 0.10646255607211742,
-    "phi": 0.033378496979841805,
-    "psi": 0.007900506651055374,
-    "speed": 57.46250731557923,
+    "time": 110.35180364208428,
+    "x_rwy": 397.41899431281826,
+    "y_rwy": 0.008374218606638766,
+    "sink_rate": 0.6687186124647395,
+    "theta": 0.10646255607595909,
+    "phi": 0.03337849698208692,
+    "psi": 0.007900506652377088,
+    "speed": 57.462507315591274,
     "contact": 1.0,
 }
 

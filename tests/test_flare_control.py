@@ -346,3 +346,27 @@ def test_pitch_floor_bounds_the_nose_down_share_by_the_attitude():
     design = FlareControl(load_gains()["guidance"], 0.1)                       # design: on (sec. 8.14)
     assert design.pitch_floor(d(6.0), d(1.0), 2.0) == pytest.approx(d(2.0))    # 0 deg floor, gain 2
     assert design.pitch_floor(d(6.0), d(-3.0), 2.0) == pytest.approx(-d(6.0))
+
+
+def test_pitch_ceiling_pushes_above_the_attitude_and_stops_the_nose_up_trim():
+    """The flare's pitch ceiling (docs/autopilot.md sec. 8.18-b7long): with its gain 0, above its
+    gear height or at or under the ceiling the elevator passes unchanged and the stabilizer's
+    rate too; above, the nose-down share is at least the gain times the excess, at most its
+    maximum, and the stabilizer gets no nose-up (negative) rate."""
+    g = {**load_gains()["guidance"], "flare_pitch_ceiling_deg": 9.0, "flare_pitch_ceiling_gear_height": 10.0,
+         "flare_pitch_ceiling_elevator_deg_per_deg": 2.0, "flare_pitch_ceiling_elevator_max_deg": 6.0,
+         "flare_pitch_ceiling_relief": 1.0}
+    c = FlareControl(g, 0.1)
+    d = math.radians
+    assert c.pitch_ceiling(d(1.0), d(12.0), 10.5) == d(1.0) and not c.ceiling_on    # above its height
+    assert c.stabilizer_rate(-0.01) == -0.01
+    assert c.pitch_ceiling(d(1.0), d(9.0), 2.0) == d(1.0) and not c.ceiling_on      # at the ceiling
+    assert c.pitch_ceiling(0.0, d(10.0), 2.0) == pytest.approx(d(2.0)) and c.ceiling_on   # 1 deg over: 2
+    assert c.stabilizer_rate(-0.01) == 0.0 and c.stabilizer_rate(0.01) == 0.01
+    assert c.pitch_ceiling(d(3.0), d(10.0), 2.0) == d(3.0)                          # a larger share kept
+    assert c.pitch_ceiling(0.0, d(14.0), 2.0) == pytest.approx(d(6.0))              # at most its maximum
+    assert c.pitch_ceiling(-d(4.0), d(9.5), 2.0) == pytest.approx(d(1.0))           # over a floor's nose-up
+    assert c.ceiling_relief
+    off = FlareControl({**g, "flare_pitch_ceiling_elevator_deg_per_deg": 0.0}, 0.1)
+    assert off.pitch_ceiling(d(1.0), d(14.0), 2.0) == d(1.0) and not off.ceiling_on
+    assert off.stabilizer_rate(-0.01) == -0.01

@@ -4,6 +4,7 @@ the measurement of docs/autopilot.md sec. 8.13 (nose-first touchdowns).
 
     python tools/nose_first.py --runs 42 109 --set flare_long_protect_x=0 --csv out.csv
     python tools/nose_first.py --report touchdowns.csv --nose-first --long --random 60 --levels 4 5
+    python tools/nose_first.py --draw 100 --levels 1 2 3 --seed 26    # no report: from the campaign file
 """
 
 from __future__ import annotations
@@ -50,6 +51,14 @@ def pick(report: str, nose_first: bool, n_random: int, levels: set[int], seed: i
     return out
 
 
+def draw(camp: ResolvedCampaign, n: int, levels: set[int], seed: int) -> list[int]:
+    """n runs of the campaign file at these turbulence levels, drawn with random.Random(seed)
+    from its run indices (a run's draws are a function of the file and its index: no report
+    needed, so a sample can be replayed while the campaign is still flying)."""
+    pool = [k for k in range(camp.spec.runs) if int(float(camp.parameters(k)["wind.turbulence_level"])) in levels]
+    return sorted(random.Random(seed).sample(pool, n))
+
+
 def replay(camp: ResolvedCampaign, run: int, gains: dict) -> dict:
     params = camp.parameters(run)
     r = fly(loop_scenario(params, 400.0), gains=gains)
@@ -74,6 +83,7 @@ def main() -> None:
     p.add_argument("--nose-first", action="store_true")
     p.add_argument("--long", action="store_true", help="the report's long landings too")
     p.add_argument("--random", type=int, default=0)
+    p.add_argument("--draw", type=int, default=0, help="runs drawn from the campaign file at --levels (no report)")
     p.add_argument("--levels", type=int, nargs="*", default=[4, 5])
     p.add_argument("--seed", type=int, default=24)
     p.add_argument("--set", nargs="*", default=[], type=_value, metavar="KEY=VALUE")
@@ -83,11 +93,13 @@ def main() -> None:
     gains = load_gains()
     guid = dict(gains["guidance"])
     for k, v in a.set:
-        if k not in guid and not k.startswith("flare_pitch_floor_"):
+        if k not in guid and not k.startswith(("flare_pitch_floor_", "flare_pitch_ceiling_")):
             raise SystemExit(f"--set {k}={v}: no guidance key {k} in the design gains")
         guid[k] = v
     gains = {**gains, "guidance": guid}
     camp = ResolvedCampaign(load(a.campaign), a.ssp)
+    if a.draw:
+        runs += [k for k in draw(camp, a.draw, set(a.levels), a.seed) if k not in runs]
     rows = []
     for run in runs:
         row = replay(camp, run, gains)

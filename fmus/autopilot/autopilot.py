@@ -1300,6 +1300,10 @@ class Autopilot:
             self.long_elevator = self.flare_ctl.long_elevator(e["h"] - h_d, -hdot_d, e["vz"])
             if vm >= gd.VERT_FINAL:   # (the floor bounds the final segment's attitude, sec. 8.13)
                 self.long_elevator = self.flare_ctl.pitch_floor(self.long_elevator, e["theta"], gear)
+            # (the ceiling bounds the flare's attitude from the flare path on, sec. 8.18-b7long)
+            self.long_elevator = self.flare_ctl.pitch_ceiling(self.long_elevator, e["theta"], gear)
+            if self.flare_ctl.ceiling_on and self.flare_ctl.ceiling_relief:
+                h_d = min(h_d, e["h"])
         self.h_cmd = h_d
         z5 = (-h_d + self.tan_g0 * x) / U0
         z5dot = (-hdot_d + self.tan_g0 * xdot) / U0                         # eq 121
@@ -1400,6 +1404,8 @@ class Autopilot:
         if self.vert_mode >= gd.VERT_FLARE:
             u = u + self.flare_ctl.gust_command(self.dHw_lon, Xo[9:15], self._flare_ground_effect(Xl, Xo))
             u[0] += self.long_elevator
+            if self.flare_ctl.ceiling_on:
+                u[1] = self.flare_ctl.stabilizer_rate(float(u[1]))
             u[2] = self.flare_ctl.throttle_rate(float(u[2]), self._throttle_lever(entry) - self.ac["throttle_min"])
         return u
 

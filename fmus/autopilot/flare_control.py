@@ -69,7 +69,14 @@ steepland/data/autopilot_design.toml [guidance]:
   `flare_pitch_floor_deg`, and below the floor the same gain pitches the nose up (at most
   `flare_pitch_floor_elevator_max_deg`): in MIL severe turbulence the protection pushed
   the nose through the level attitude and 34 of 2,000 landings met the runway nose gear
-  first (docs/autopilot.md sec. 8.13).
+  first (docs/autopilot.md sec. 8.13);
+* a pitch-attitude ceiling on the flare (`pitch_ceiling`): below
+  `flare_pitch_ceiling_gear_height` the elevator gets a nose-down share of
+  `flare_pitch_ceiling_elevator_deg_per_deg` per deg of estimated pitch above
+  `flare_pitch_ceiling_deg`, at most `flare_pitch_ceiling_elevator_max_deg`: a heavy aircraft
+  with little ground effect that sank below the flare path was pitched toward the tail-strike
+  attitude to hold it (13.3 deg against 13.4 in the paper's high turbulence), where a firmer
+  touchdown on a lower attitude is the lesser risk (docs/autopilot.md sec. 8.18-b7long).
 
 A constant of 0 switches its addition off.
 """
@@ -163,6 +170,14 @@ class FlareControl:
         self.floor_gear_height = float(guidance.get("flare_pitch_floor_gear_height", 0.0))
         self.floor_k = float(guidance.get("flare_pitch_floor_elevator_deg_per_deg", 0.0))
         self.floor_max = math.radians(float(guidance.get("flare_pitch_floor_elevator_max_deg", 0.0)))
+        # the flare's pitch ceiling (pitch_ceiling): rad of attitude, m of gear height below which
+        # it holds, rad of nose-down elevator per rad above it (0: off) and its most rad
+        self.ceiling_theta = math.radians(float(guidance.get("flare_pitch_ceiling_deg", 90.0)))
+        self.ceiling_gear_height = float(guidance.get("flare_pitch_ceiling_gear_height", 0.0))
+        self.ceiling_k = float(guidance.get("flare_pitch_ceiling_elevator_deg_per_deg", 0.0))
+        self.ceiling_max = math.radians(float(guidance.get("flare_pitch_ceiling_elevator_max_deg", 0.0)))
+        # the height command no higher than the aircraft while the ceiling acts (1) or as it is (0)
+        self.ceiling_relief = bool(guidance.get("flare_pitch_ceiling_relief", 0.0))
         self.reset()
 
     def reset(self) -> None:
@@ -181,6 +196,7 @@ class FlareControl:
         self.v_final = math.nan    # m/s: the final segment's constant sink-rate command
         self.long_protect = False  # the predicted touchdown passed flare_long_protect_x (latched)
         self.rate_wind_lp = math.nan  # m/s: rate_head_wind's low-passed head wind
+        self.ceiling_on = False    # the pitch ceiling acts at this step (pitch_ceiling)
 
     def scale_integral(self, factor: float) -> None:
         """The integral's rate for this landing: flare_integral_rate times factor (the
@@ -323,6 +339,27 @@ class FlareControl:
         if margin >= 0.0:
             return min(long_elevator, self.floor_k * margin)
         return -min(-self.floor_k * margin, self.floor_max)
+
+    def pitch_ceiling(self, elevator: float, theta: float, gear_height: float) -> float:
+        """The flare's extra elevator (rad, + nose down) with the pitch ceiling: `elevator` (the
+        protection's share and the floor's) as it is with the ceiling off, above
+        flare_pitch_ceiling_gear_height of estimated gear height, or with the estimated pitch
+        theta at or under the ceiling; above it, at least ceiling_k times the excess, at most
+        ceiling_max. The law holds the flare path with the attitude: an aircraft that cannot
+        hold it on its lift (heavy, little ground effect, below the path) was pitched to the
+        tail-strike attitude; pushed, it touches down firmer on a lower one (docs/autopilot.md
+        sec. 8.18-b7long)."""
+        self.ceiling_on = not (self.ceiling_k <= 0.0 or gear_height > self.ceiling_gear_height
+                               or theta <= self.ceiling_theta)
+        if not self.ceiling_on:
+            return elevator
+        return max(elevator, min(self.ceiling_k * (theta - self.ceiling_theta), self.ceiling_max))
+
+    def stabilizer_rate(self, rate: float) -> float:
+        """The stabilizer-rate command with the pitch ceiling: no nose-up trim (a negative rate)
+        while the ceiling acts; the law's trim otherwise winds the stabilizer against the
+        ceiling's elevator and takes it back within seconds."""
+        return max(rate, 0.0) if self.ceiling_on else rate
 
     def speed_reference(self, u_ref: float, u: float, U0: float) -> float:
         """The airspeed reference (u' of the law) once retarded: the estimated speed, so

@@ -71,6 +71,11 @@ FLARE_RATE_AND_FLOOR_KEYS = ("flare_pitch_rate_steady_wind", "flare_pitch_rate_w
 #: optional flare entries of sec. 8.13: the final segment's pitch-attitude floor (FlareControl.pitch_floor)
 PITCH_FLOOR_KEYS = ("flare_pitch_floor_deg", "flare_pitch_floor_gear_height", "flare_pitch_floor_elevator_deg_per_deg",
                     "flare_pitch_floor_elevator_max_deg")
+#: optional flare entries of docs/autopilot.md sec. 8.18-b7long: the flare's pitch-attitude ceiling
+#: (fmus/autopilot/flare_control.py pitch_ceiling; absent or gain 0: off)
+PITCH_CEILING_KEYS = ("flare_pitch_ceiling_deg", "flare_pitch_ceiling_gear_height",
+                      "flare_pitch_ceiling_elevator_deg_per_deg", "flare_pitch_ceiling_elevator_max_deg",
+                      "flare_pitch_ceiling_relief")
 #: optional entries of sec. 7.15: the glideslope capture path's acceleration bound (g; absent: the
 #: autopilot's guidance.CAPTURE_ACCEL_MAX) and the bumpless engagement's time constant (s; absent: none)
 CAPTURE_BOUND_KEYS = ("gs_capture_accel_max_g", "engage_offset_tau_s")
@@ -265,6 +270,7 @@ def gains_dict(design: Design) -> dict:
                                          "flare_ground_effect_time_constant_s",
                                          "glideslope_gust_feedforward", "glideslope_gust_time_constant_s",
                                          *LONG_PROTECTION_KEYS, *FLARE_RATE_AND_FLOOR_KEYS, *PITCH_FLOOR_KEYS,
+                                         *PITCH_CEILING_KEYS,
                                          *TURBULENCE_MARGIN_KEYS, *CAPTURE_BOUND_KEYS) if k in gd},
             "flare_touchdown_pitch_rise": float(gd["flare_touchdown_pitch_rise"]),
             "decrab_tau": float(gd["decrab_tau"]), "decrab_easy_on": float(gd["decrab_easy_on"]),
