@@ -210,10 +210,10 @@ sink_rate 0.6727698398363868, theta 0.10660910605594157, phi 0.03335322048719773
 Re-recorded for the flare's pitch-attitude ceiling (branch `s26-b7long`, docs/autopilot.md
 sec. 8.18-b7long, on by default): the autopilot digest for the new code and gains; the ceiling
 never acts in the default landing (in process bit for bit with it on and off), and the touchdown
-moves by 4e-8 m only: fmus/autopilot/autopilot_gains.json is regenerated with `steepland design`
-on this machine, whose last digits differ from the file before (eq111_ratio 10.669264940553278 ->
-10.66926494055276; main's own build here lands 397.4189943128155 m, against its pin
-397.41899434855094 m).
+moves by 4e-8 m only, as main's own system does on this machine (the gains file is main's with the
+ceiling's five entries added; this machine's `steepland design` differs from it in the last digits,
+and main's build here lands 397.4189943128155 m against its pin 397.41899434855094 m): the pins
+are this machine's test build's.
 """
 
 from __future__ import annotations
@@ -230,21 +230,21 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "af6c99d5f9ce932ce71e96b73dbb04261b95f2704983277bf23ee6e19cca7e2c",
-    "autopilot": "db6598672bae9a8ef5b962fc1c9e9fc62a1522ecb437e75d3bda2a9a9b3f98f6",
+    "autopilot": "d8943a3806a557a03aa02f2a088a0eb4b37f40d939a2a40a512a03e4ec5defab",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.35180364208428,
-    "x_rwy": 397.41899431281826,
-    "y_rwy": 0.008374218606638766,
-    "sink_rate": 0.6687186124647395,
-    "theta": 0.10646255607595909,
-    "phi": 0.03337849698208692,
-    "psi": 0.007900506652377088,
-    "speed": 57.462507315591274,
+    "time": 110.35180364208026,
+    "x_rwy": 397.4189943128253,
+    "y_rwy": 0.00837421859856017,
+    "sink_rate": 0.6687186124641382,
+    "theta": 0.10646255607593667,
+    "phi": 0.03337849698213071,
+    "psi": 0.007900506652362735,
+    "speed": 57.4625073155974,
     "contact": 1.0,
 }
 
