@@ -211,6 +211,13 @@ The aircraft's for session 26 (branch `s26-tidy`): Vehicle.ground_speed_3d renam
 speed_relative_to_runway and its docstring and Touchdown's say what td_speed is (the CG's
 speed relative to the runway, vertical included, not the ground speed): renames/refactor only,
 touchdown unchanged.
+Re-recorded for the flare's pitch-attitude ceiling (branch `s26-b7long`, docs/autopilot.md
+sec. 8.19, on by default): the autopilot digest for the new code and gains; the ceiling
+never acts in the default landing (in process bit for bit with it on and off), and the touchdown
+moves by 4e-8 m only, as main's own system does on this machine (the gains file is main's with the
+ceiling's five entries added; this machine's `steepland design` differs from it in the last digits,
+and main's build here lands 397.4189943128155 m against its pin 397.41899434855094 m): the pins
+are this machine's test build's.
 """
 
 from __future__ import annotations
@@ -227,21 +234,21 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "18179453c8e4215a8bfa52353d2caf524e3d49ee102fd088d0f8ab35187be0f3",
-    "autopilot": "06497b6a152a7756a27235f0cd24c33ab3d148776aa1f227b2046ea1a8b37ed2",
+    "autopilot": "d8943a3806a557a03aa02f2a088a0eb4b37f40d939a2a40a512a03e4ec5defab",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.35180364267903,
-    "x_rwy": 397.41899434855094,
-    "y_rwy": 0.008374218616058901,
-    "sink_rate": 0.6687186125400446,
-    "theta": 0.10646255607211742,
-    "phi": 0.033378496979841805,
-    "psi": 0.007900506651055374,
-    "speed": 57.46250731557923,
+    "time": 110.35180364208026,
+    "x_rwy": 397.4189943128253,
+    "y_rwy": 0.00837421859856017,
+    "sink_rate": 0.6687186124641382,
+    "theta": 0.10646255607593667,
+    "phi": 0.03337849698213071,
+    "psi": 0.007900506652362735,
+    "speed": 57.4625073155974,
     "contact": 1.0,
 }
 

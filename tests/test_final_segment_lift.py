@@ -1,5 +1,5 @@
 """tools/final_segment_lift.py's split of the final segment's sink-rate growth (docs/autopilot.md
-sec. 8.18-sink): on a made-up segment whose sink rate grows only from the airspeed's fall, the
+sec. 8.18): on a made-up segment whose sink rate grows only from the airspeed's fall, the
 dynamic-pressure term carries the whole growth, with the sign of a lift loss, and the other
 terms and the rest are nil; a nose-up angle of attack then takes sink away."""
 

@@ -1,5 +1,5 @@
 """Where the calm rows' touchdown sink rate comes from: the final segment's sink-rate growth split
-by the lift terms that make it (issue 11, item 2; docs/autopilot.md sec. 8.18-sink).
+by the lift terms that make it (issue 11, item 2; docs/autopilot.md sec. 8.18).
 
     python tools/final_segment_lift.py [--rows 1,4,7,10,13,16,19,20] [--seeds 5]
 
