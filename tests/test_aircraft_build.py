@@ -1,18 +1,19 @@
 """`steepland aircraft` and `steepland build --aircraft NAME|FILE [DEST]`: one data file in,
-the four FMUs and the system out. The B-737 built this way equals the plain build (gains
-byte for byte, model descriptions but the GUID); a bad data file is refused by file and
-field before any FMU is written."""
+the four FMUs and the system out. The B-737 built this way equals the plain build (the
+gains up to cross-machine rounding, tests/cross_machine.py: the build designs them on this
+machine, the plain build ships the committed ones; model descriptions and data files the
+same); a bad data file is refused by file and field before any FMU is written."""
 
 from __future__ import annotations
 
 import math
-import re
 import subprocess
 import sys
 import zipfile
 from pathlib import Path
 
 import pytest
+from cross_machine import assert_gains_text_close, assert_same_fmu_contents
 
 from steepland.commands.aircraft_build import aircraft_lines, build_aircraft
 from steepland.commands.cli import main
@@ -20,12 +21,6 @@ from steepland.design.pipeline import GAINS_PATH
 from steepland.runtime import aircraft_data
 
 FMUS = ("steepland_aircraft", "steepland_wind", "steepland_mls_sensors", "steepland_autopilot")
-
-
-def _model_description(fmu: Path) -> bytes:
-    with zipfile.ZipFile(fmu) as z:
-        xml = z.read("modelDescription.xml")
-    return re.sub(rb'guid="[^"]*"', b"", xml)
 
 
 def test_aircraft_lists_every_data_set_name_first():
@@ -45,14 +40,11 @@ def b737_by_name(tmp_path_factory):
 def test_the_b737_by_name_equals_the_plain_build(b737_by_name, built_fmu):
     dest, written = b737_by_name
     assert written[0] == dest / "autopilot_gains.json"
-    assert written[0].read_bytes() == GAINS_PATH.read_bytes()
+    assert_gains_text_close(written[0].read_text(), GAINS_PATH.read_text())
     for name in FMUS:
         plain = Path(built_fmu(name.removeprefix("steepland_")))
-        assert _model_description(dest / f"{name}.fmu") == _model_description(plain), name
         with zipfile.ZipFile(dest / f"{name}.fmu") as a, zipfile.ZipFile(plain) as b:
-            data = sorted(n for n in a.namelist() if n.startswith("resources/data/"))
-            assert data == sorted(n for n in b.namelist() if n.startswith("resources/data/"))
-            assert all(a.read(n) == b.read(n) for n in data)
+            assert_same_fmu_contents(a, b, name)
     assert (dest / "steepland.ssp").is_file()
 
 

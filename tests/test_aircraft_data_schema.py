@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cross_machine import assert_gains_text_close
 
 from steepland.design import gains_dict, run_design
 from steepland.design.lqr import DesignError, tracking_gains
@@ -130,11 +131,13 @@ def test_an_airframe_the_law_cannot_stabilize_fails_with_the_axis(tmp_path):
 
 def test_the_b737_gains_do_not_depend_on_where_the_design_point_is_read():
     """The design point now comes from the aircraft data; the committed gains file (what
-    `steepland design` wrote from the configuration's repeated design point) is reproduced
-    byte for byte, by name and by default."""
-    committed = GAINS_PATH.read_text()
-    assert dumps(gains_dict(run_design())) == committed
-    assert dumps(gains_dict(run_design(aircraft="b737"))) == committed
+    `steepland design` wrote from the configuration's repeated design point) is reproduced,
+    by name and by default: the two designs here byte for byte (the same computation on the
+    same machine), the committed file up to cross-machine rounding (test_design's
+    test_shipped_gains_file_is_up_to_date says how much)."""
+    by_default = dumps(gains_dict(run_design()))
+    assert dumps(gains_dict(run_design(aircraft="b737"))) == by_default
+    assert_gains_text_close(by_default, GAINS_PATH.read_text())
 
 
 def test_a_configuration_that_disagrees_with_the_data_is_refused():

@@ -20,6 +20,7 @@ import textwrap
 from pathlib import Path
 
 import numpy as np
+from cross_machine import assert_series_close
 from fmi_host import HIDE_STEEPLAND, write_csv
 from fmpy import read_model_description, simulate_fmu
 from fmpy.util import read_csv, read_ref_opt_file, validate_result
@@ -90,8 +91,11 @@ def test_input_file_is_a_closed_loop_recording():
     want = make_input()
     assert got.dtype.names == want.dtype.names
     assert len(got) == len(want) == int(STOP / 0.1) + 1
+    # recorded on another CPU: the closed loop carries the last-digit differences of the
+    # wind's Dryden discretisation (LAPACK) and of numpy's per-CPU kernels on, to at most 3.2e-10 of a channel's largest
+    # value over 30 s (fy_accel_meas; phi_meas 8e-11, mls_range 1e-13, session 26)
     for n in want.dtype.names:
-        assert np.allclose(got[n].astype(float), want[n].astype(float), rtol=1e-12, atol=1e-12), n
+        assert_series_close(got[n].astype(float), want[n].astype(float), n)
 
 
 def test_resimulation_matches_reference(built_fmu):

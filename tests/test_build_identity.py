@@ -1,6 +1,16 @@
 """The four FMUs' contents and the default landing, pinned: a refactoring that moves or renames
 steepland modules must leave both unchanged.
 
+Across machines (docs/develop.md, "Reproducibility across machines"): the digests hold on any
+machine, as the session build bundles the committed gains file (not gains designed here) and
+the digest leaves out the compiled binaries. The touchdown is computed, and numpy's BLAS and
+LAPACK kernels (chosen per CPU) round it differently in the last digits: it is compared to
+the pin within TOUCHDOWN_REL_TOL (or TOUCHDOWN_ABS_TOL, SI units, for values near 0). Measured
+in session 26 on an AMD EPYC without AVX-512 against these pins (recorded with AVX-512):
+x_rwy 3.6e-8 m (9e-11 relative), time 6e-10 s, sink_rate 7.6e-11 m/s, psi 1.6e-10 relative,
+y_rwy 1.7e-11 m. The pins are still recorded to the last digit (repr) on the machine of the
+change; a rounding-only change below the tolerance must still be re-recorded and described.
+
 How the figures were made (on branch `layout`, commit 5569e79, before steepland/ was split into
 subpackages): `archive_digest` below over each FMU from `build_fmu`, and `steepland.fly("default",
 ssp=...)` (seed 1) on the system of those four FMUs, touchdown values printed with repr().
@@ -212,6 +222,7 @@ sink_rate 0.6727698398363868, theta 0.10660910605594157, phi 0.03335322048719773
 from __future__ import annotations
 
 import hashlib
+import math
 import re
 import zipfile
 from pathlib import Path
@@ -261,6 +272,19 @@ def test_fmu_contents_are_the_recorded_ones(built_fmu, name):
     assert digest == SOURCE_DIGESTS[name], f"{name}: contents changed, digest now {digest}"
 
 
+#: the touchdown's tolerance against a pin recorded on another machine (module docstring):
+#: 60x the largest relative difference measured (psi), 1/1600 of the smallest behavioural
+#: change re-recorded (x_rwy 6.4e-3 m, 1.6e-5 relative, session 23)
+TOUCHDOWN_REL_TOL, TOUCHDOWN_ABS_TOL = 1e-8, 1e-9
+
+
+def touchdown_differences(touchdown: dict, pin: dict) -> dict:
+    """The values of touchdown that are not pin's to cross-machine rounding (all keys kept)."""
+    assert touchdown.keys() == pin.keys(), (sorted(touchdown), sorted(pin))
+    return {k: (v, pin[k]) for k, v in touchdown.items()
+            if not math.isclose(v, pin[k], rel_tol=TOUCHDOWN_REL_TOL, abs_tol=TOUCHDOWN_ABS_TOL)}
+
+
 def test_default_landing_touches_down_where_recorded(system_ssp):
     touchdown = steepland.fly("default", ssp=system_ssp).touchdown
-    assert touchdown == DEFAULT_TOUCHDOWN, f"touchdown now {touchdown!r}"
+    assert not touchdown_differences(touchdown, DEFAULT_TOUCHDOWN), f"touchdown now {touchdown!r}"

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cross_machine import assert_series_close
 from fmpy import extract, read_model_description
 from fmpy.util import read_csv, read_ref_opt_file
 
@@ -73,7 +74,7 @@ def test_replays_the_cross_check_files_without_python_in_the_process(built_fmu, 
     worst = 0.0
     for n in ref.dtype.names:
         g, r = got[n].astype(float), ref[n].astype(float)
-        assert np.allclose(g, r, rtol=1e-9, atol=1e-12), n
+        assert_series_close(g, r, n)     # recorded on another CPU (tests/cross_machine.py)
         worst = max(worst, float(np.max(np.abs(g - r))))
     print(f"{name}: {len(ref)} rows x {len(ref.dtype.names) - 1} outputs, largest difference {worst:.3g}")
 

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import scipy.integrate
 import scipy.linalg
+from cross_machine import assert_gains_text_close
 
 from steepland.design import gains_dict, load_config, run_design
 from steepland.design.cost import sampled_cost
@@ -142,9 +143,13 @@ def test_same_configuration_gives_the_same_gains():
 
 
 def test_shipped_gains_file_is_up_to_date():
+    """The committed gains file is what `steepland design` writes, up to the last digits: the
+    design's LAPACK solves round differently on another CPU (measured in session 26: within
+    1e-11 of each matrix's largest entry, eq111_ratio 10.66926494055276 here against
+    10.669264940553278 committed), so the numbers are compared to cross_machine.RTOL and the
+    rest of the file exactly."""
     from steepland.design import GAINS_PATH
-    assert GAINS_PATH.read_text() == dumps(gains_dict(run_design())), \
-        "fmus/autopilot/autopilot_gains.json is stale: run `steepland design`"
+    assert_gains_text_close(dumps(gains_dict(run_design())), GAINS_PATH.read_text())
 
 
 def test_filter_gains_are_steady_state_kalman_gains(design):

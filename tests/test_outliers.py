@@ -107,9 +107,14 @@ def test_an_in_range_outlier_is_rejected_once_logged_and_the_filter_recovers(run
     assert ap.lon.gate.rejected[ap.lon.meas.index("q")] == 1
     msg = [w for w in warnings if "innovation gate" in w]
     assert len(msg) == 1 and "q_meas = " in msg[0] and f"t = {run.ap_inputs[at][0]:.2f} s" in msg[0]
-    # the sample coasted: the estimates are those of a NaN in its place
+    # the sample coasted: the estimates are those of a NaN in its place, to rounding. The two
+    # reach nu by different products (filters.py: a rejected channel's nu comes out of the
+    # fused update product [-C | -D_u | I] [X; u; y], a NaN's out of y - [C | D_u] [X; u]),
+    # equal only where the BLAS kernel sums the columns in order; on an AVX2 OpenBLAS kernel
+    # two other channels' nu differ by an ulp and q_est by 2.2e-18 of 3.0e-3 (session 26).
+    # Taking the sample (the gate off, below) moves it by 4.2e-3.
     nan_ap, _, nan_out = _inject(run, "q_meas", at, [math.nan])
-    assert outs[at + 1]["q_est"] == nan_out[at + 1]["q_est"]
+    assert math.isclose(outs[at + 1]["q_est"], nan_out[at + 1]["q_est"], rel_tol=1e-12, abs_tol=1e-15)
     assert abs(outs[-1]["theta_est"] - ref_out[-1]["theta_est"]) < 1e-3
     # without the gate the same sample throws the pitch estimate off
     off = Autopilot(None, {"innovation_gate_sigma": 0.0})

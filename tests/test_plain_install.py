@@ -1,6 +1,8 @@
 """Issue 14: a plain (non-editable) `pip install .` works: `steepland build DEST` run from
 another folder writes only under DEST, nothing is written into the installed package, and
-the FMUs it builds are the ones a checkout builds (same GUID: the GUID hashes the content).
+the FMUs it builds are the ones a checkout builds (same GUID: the GUID hashes the content;
+the autopilot's gains up to cross-machine rounding, tests/cross_machine.py, as the build
+designs them here and the checkout's test build ships the committed ones).
 
 Offline and quick: the source tree is copied to a temporary folder (pip builds in the tree
 it is given), installed with --no-deps --no-build-isolation --no-index into a fresh venv
@@ -19,6 +21,7 @@ import zipfile
 from pathlib import Path
 
 import pytest
+from cross_machine import assert_same_fmu_contents
 
 ROOT = Path(__file__).resolve().parents[1]
 SKIP = shutil.ignore_patterns(".venv", "build", "results", "*.egg-info", ".git", "__pycache__", ".pytest_cache")
@@ -79,7 +82,7 @@ def test_build_dest_from_another_folder_writes_only_under_dest(installed, tmp_pa
     fmus = Path(built_system).parent
     for fmu in sorted((work / "dest").glob("*.fmu")):
         with zipfile.ZipFile(fmu) as a, zipfile.ZipFile(fmus / fmu.name) as b:
-            assert a.read("modelDescription.xml") == b.read("modelDescription.xml"), fmu.name
+            assert_same_fmu_contents(a, b, fmu.name)
 
 
 def test_design_writes_into_the_current_folder_when_installed(installed, tmp_path):

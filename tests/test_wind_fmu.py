@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cross_machine import assert_series_close
 from fmpy import calloc, extract, free, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
@@ -274,8 +275,12 @@ def test_crosscheck_reference(wind_fmu):
                        output_interval=opt["StepSize"], input=read_csv(str(IN_CSV)), output=outputs(md))
     assert len(res) == len(ref)
     np.testing.assert_array_equal(res["time"], ref["time"])
+    # the reference was recorded on another CPU: the Dryden discretisation's LAPACK solves
+    # round differently here, and the rate gusts (third states, 1e-2 rad/s against gusts of
+    # 1 m/s) differ by up to 1e-9 of their largest value (q_gust_body 6.7e-12 rad/s measured
+    # in session 26), the velocity gusts by 1e-13: cross_machine.RTOL of each channel's scale
     for n in outputs(md):
-        np.testing.assert_allclose(res[n], ref[n], rtol=1e-9, atol=1e-12, err_msg=n)
+        assert_series_close(res[n], ref[n], n)
     # the reference exercises a descent through the shear-free turbulence and head wind
     assert ref["u_gust_body"].std() > 0.1 and np.all(ref["wind_x_rwy"] < 0)
 
