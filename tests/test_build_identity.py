@@ -245,7 +245,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "18179453c8e4215a8bfa52353d2caf524e3d49ee102fd088d0f8ab35187be0f3",
-    "autopilot": "dde8e104815c6ad628f5308ce2fa64f1e444be8ed8aa1bade57e15212d087734",
+    "autopilot": "cdb763bb33340de9d1ea5b65aed4fb4308438999da1d86108a81ca73cae2bbeb",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
