@@ -207,6 +207,9 @@ only): seed 1 lands 397.42 m past the GPIP instead of 397.43 m, at 0.669 instead
 the pin before was time 110.36960472009306, x_rwy 397.4254135759551, y_rwy 0.07612085169283386,
 sink_rate 0.6727698398363868, theta 0.10660910605594157, phi 0.033353220487197736, psi
 0.007755833985149527, speed 57.443040784214475.
+The autopilot's for issue 12 (session 26, md11): a new optional flare entry,
+`flare_throttle_advance_max_dps` (FlareControl.throttle_rate; absent from both design files, the
+law's rate as before): the FMU's source changed, not its gains or its landing.
 """
 
 from __future__ import annotations
@@ -223,7 +226,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "af6c99d5f9ce932ce71e96b73dbb04261b95f2704983277bf23ee6e19cca7e2c",
-    "autopilot": "06497b6a152a7756a27235f0cd24c33ab3d148776aa1f227b2046ea1a8b37ed2",
+    "autopilot": "b9c8ec0464c992736f815fa351ba6fadab8ab1d0805d4d6ca7e81a1982e7ef24",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

@@ -346,3 +346,19 @@ def test_pitch_floor_bounds_the_nose_down_share_by_the_attitude():
     design = FlareControl(load_gains()["guidance"], 0.1)                       # design: on (sec. 8.14)
     assert design.pitch_floor(d(6.0), d(1.0), 2.0) == pytest.approx(d(2.0))    # 0 deg floor, gain 2
     assert design.pitch_floor(d(6.0), d(-3.0), 2.0) == pytest.approx(-d(6.0))
+
+
+def test_flare_throttle_advance_bound_only_caps_the_laws_advance_before_the_retard():
+    """flare_throttle_advance_max_dps (docs/md11-data.md, "Session 26"): on the flare path,
+    before the retard, the law's throttle advance is capped at the bound and its reduction
+    passes; absent (both airframes' designs), the law's rate is returned as it is."""
+    g = dict(load_gains()["guidance"])
+    assert "flare_throttle_advance_max_dps" not in g
+    free = FlareControl(g, 0.1)
+    assert free.throttle_rate(0.3) == 0.3 and free.throttle_rate(-0.2) == -0.2
+    bounded = FlareControl({**g, "flare_throttle_advance_max_dps": 1.0}, 0.1)
+    assert bounded.throttle_rate(0.3) == pytest.approx(math.radians(1.0))
+    assert bounded.throttle_rate(-0.2) == -0.2
+    assert FlareControl({**g, "flare_throttle_advance_max_dps": 0.0}, 0.1).throttle_rate(0.3) == 0.0
+    bounded.update_retard(0.5 * g["flare_retard_gear_height"])   # retarded: toward idle as before
+    assert bounded.throttle_rate(0.3) == pytest.approx(-math.radians(g["flare_retard_rate_dps"]))

@@ -4,6 +4,11 @@ the measurement of docs/autopilot.md sec. 8.13 (nose-first touchdowns).
 
     python tools/nose_first.py --runs 42 109 --set flare_long_protect_x=0 --csv out.csv
     python tools/nose_first.py --report touchdowns.csv --nose-first --long --random 60 --levels 4 5
+    python tools/nose_first.py --aircraft md11 --campaign campaigns/robustness_md11.toml \\
+        --ssp build/md11/steepland.ssp --runs 83 142     # the MD-11: its data set and build's gains
+
+With --aircraft the plant is that data set (steepland.runtime.aircraft_data.resolve) and the gains
+are the build's next to --ssp (autopilot_gains.json), as the campaign flies them.
 """
 
 from __future__ import annotations
@@ -26,7 +31,9 @@ from replay_runs import BOX, THRESHOLD  # noqa: E402
 
 from steepland.campaign.replay import loop_scenario  # noqa: E402
 from steepland.campaign.spec import ResolvedCampaign, load  # noqa: E402
+from steepland.cosim import closed_loop  # noqa: E402
 from steepland.cosim.closed_loop import fly  # noqa: E402
+from steepland.runtime import aircraft_data  # noqa: E402
 from steepland_autopilot.autopilot import load_gains  # noqa: E402
 
 LONG_M, HARD = BOX["long_m"], BOX["sink_rate_max"]   # m past the threshold, m/s
@@ -78,9 +85,17 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=24)
     p.add_argument("--set", nargs="*", default=[], type=_value, metavar="KEY=VALUE")
     p.add_argument("--csv")
+    p.add_argument("--aircraft", help="a data set's name (md11) or file: the plant, and the gains of --ssp's build")
     a = p.parse_args()
     runs = list(a.runs) + (pick(a.report, a.nose_first, a.random, set(a.levels), a.seed, a.long) if a.report else [])
-    gains = load_gains()
+    if a.aircraft:
+        data = aircraft_data.resolve(a.aircraft)
+        # closed_loop.fly's plant is the default data set: the campaign's aircraft FMU flies this one
+        closed_loop.load_aircraft_data = lambda: aircraft_data.load(data)
+        closed_loop.load_aircraft_tables = lambda: aircraft_data.load_tables(data)
+        gains = load_gains(str(Path(a.ssp).parent / "autopilot_gains.json"))
+    else:
+        gains = load_gains()
     guid = dict(gains["guidance"])
     for k, v in a.set:
         if k not in guid and not k.startswith("flare_pitch_floor_"):

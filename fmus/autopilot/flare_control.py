@@ -120,6 +120,10 @@ class FlareControl:
         # (at_floor; 0: one sample): the floor moves with the filter's wind estimate, +-0.2 m/s
         # from step to step in a shear, and one sample under it kept the thrust to touchdown
         self.floor_persist = float(guidance.get("flare_speed_floor_persistence_s", 0.0))
+        # lever rad/s the law may advance the throttle at on the flare path before the retard
+        # (absent: its own rate, unbounded): thrust asked in the pull-up arrives an engine lag
+        # later, in the float (throttle_rate)
+        self.flare_advance = math.radians(float(guidance.get("flare_throttle_advance_max_dps", math.inf)))
         self.final_sink_max = float(guidance.get("flare_final_sink_rate_max", 0.0))
         self.final_restart = bool(guidance.get("flare_final_integral_restart", 0.0))
         # the flare path's pitch-rate feed-forward as the rotation of the air-relative path
@@ -356,7 +360,7 @@ class FlareControl:
         docs/autopilot.md sec. 8.4), up to hold_max above idle or the lever it found there
         if higher; the actuator limits stop it at idle."""
         if not self.retard:
-            return law_rate
+            return min(law_rate, self.flare_advance)
         if self.long_protect and lever_above_idle > self.long_lever:
             return -self.retard_rate
         if not self.speed_floor:
