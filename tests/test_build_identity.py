@@ -228,6 +228,9 @@ moves by 4e-8 m only, as main's own system does on this machine (the gains file 
 ceiling's five entries added; this machine's `steepland design` differs from it in the last digits,
 and main's build here lands 397.4189943128155 m against its pin 397.41899434855094 m): the pins
 are this machine's test build's.
+The autopilot's for issue 12 (session 26, md11): a new optional flare entry,
+`flare_throttle_advance_max_dps` (FlareControl.throttle_rate; absent from both design files, the
+law's rate as before): the FMU's source changed, not its gains or its landing.
 """
 
 from __future__ import annotations
@@ -245,7 +248,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "18179453c8e4215a8bfa52353d2caf524e3d49ee102fd088d0f8ab35187be0f3",
-    "autopilot": "cdb763bb33340de9d1ea5b65aed4fb4308438999da1d86108a81ca73cae2bbeb",
+    "autopilot": "783a585acb040b78e909193c09b6c2f107312995086fa8aaa77413da96b45a9c",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

@@ -5,12 +5,18 @@ the measurement of docs/autopilot.md sec. 8.13 (nose-first touchdowns).
     python tools/nose_first.py --runs 42 109 --set flare_long_protect_x=0 --csv out.csv
     python tools/nose_first.py --report touchdowns.csv --nose-first --long --random 60 --levels 4 5
     python tools/nose_first.py --draw 100 --levels 1 2 3 --seed 26    # no report: from the campaign file
+    python tools/nose_first.py --aircraft md11 --campaign campaigns/robustness_md11.toml \\
+        --ssp build/md11/steepland.ssp --runs 83 142     # the MD-11: its data set and build's gains
+
+With --aircraft the plant is that data set (steepland.runtime.aircraft_data.resolve) and the gains
+are the build's next to --ssp (autopilot_gains.json), as the campaign flies them.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path
 
 import numpy as np
 from final_segment_sink import _value
@@ -27,6 +33,9 @@ from replay_runs import (
 )
 
 from steepland.campaign.spec import ResolvedCampaign, load
+from steepland.cosim import closed_loop
+from steepland.runtime import aircraft_data
+from steepland_autopilot.autopilot import load_gains
 
 LONG_M, HARD = BOX["long_m"], BOX["sink_rate_max"]   # m past the threshold, m/s
 
@@ -87,9 +96,18 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=24)
     p.add_argument("--set", nargs="*", default=[], type=_value, metavar="KEY=VALUE")
     p.add_argument("--csv")
+    p.add_argument("--aircraft", help="a data set's name (md11) or file: the plant, and the gains of --ssp's build")
     a = p.parse_args()
     runs = list(a.runs) + (pick(a.report, a.nose_first, a.random, set(a.levels), a.seed, a.long) if a.report else [])
-    gains = guidance_gains(a.set, lambda key: key.startswith(("flare_pitch_floor_", "flare_pitch_ceiling_")), _refuse)
+    base = None
+    if a.aircraft:
+        data = aircraft_data.resolve(a.aircraft)
+        # closed_loop.fly's plant is the default data set: the campaign's aircraft FMU flies this one
+        closed_loop.load_aircraft_data = lambda: aircraft_data.load(data)
+        closed_loop.load_aircraft_tables = lambda: aircraft_data.load_tables(data)
+        base = load_gains(str(Path(a.ssp).parent / "autopilot_gains.json"))
+    gains = guidance_gains(a.set, lambda key: key.startswith(("flare_pitch_floor_", "flare_pitch_ceiling_")), _refuse,
+                           base)
     camp = ResolvedCampaign(load(a.campaign), a.ssp)
     if a.draw:
         runs += [k for k in campaign_draw(camp, a.draw, set(a.levels), a.seed) if k not in runs]

@@ -98,12 +98,12 @@ def fly_campaign_run(camp: ResolvedCampaign, run: int, gains: dict | None = None
 
 
 def guidance_gains(overrides: Iterable[tuple[str, float]], new_key: Callable[[str], bool],
-                   refuse: Callable[[str, float], None]) -> dict:
-    """A copy of the design gains (load_gains) with these (key, value) [guidance] constants
+                   refuse: Callable[[str, float], None], base: dict | None = None) -> dict:
+    """A copy of the design gains (load_gains; or `base`, another build's) with these (key, value) [guidance] constants
     set, in order. A key that is not in [guidance] and for which new_key(key) is false (the
     tool's test for a constant a law reads with a default when absent) is handed to
     refuse(key, value), which must raise (a tool's own message)."""
-    gains = copy.deepcopy(load_gains())
+    gains = copy.deepcopy(load_gains() if base is None else base)
     for key, value in overrides:
         if key not in gains["guidance"] and not new_key(key):
             refuse(key, value)
