@@ -207,6 +207,11 @@ only): seed 1 lands 397.42 m past the GPIP instead of 397.43 m, at 0.669 instead
 the pin before was time 110.36960472009306, x_rwy 397.4254135759551, y_rwy 0.07612085169283386,
 sink_rate 0.6727698398363868, theta 0.10660910605594157, phi 0.033353220487197736, psi
 0.007755833985149527, speed 57.443040784214475.
+Re-recorded in session 26 (s26-gs, docs/autopilot.md 7.16-gs): the glideslope track law
+([longitudinal.track_weights] h_m 0.75, [guidance] gs_track_law_time 3) is on by default, so the
+autopilot digest and the default landing changed; the pin before was time 110.35180364267903,
+x_rwy 397.41899434855094, y_rwy 0.008374218616058901, sink_rate 0.6687186125400446, theta
+0.10646255607211742, phi 0.033378496979841805, psi 0.007900506651055374, speed 57.46250731557923.
 """
 
 from __future__ import annotations
@@ -223,21 +228,21 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "af6c99d5f9ce932ce71e96b73dbb04261b95f2704983277bf23ee6e19cca7e2c",
-    "autopilot": "06497b6a152a7756a27235f0cd24c33ab3d148776aa1f227b2046ea1a8b37ed2",
+    "autopilot": "d15ce48878a2cc1aeaca01a56ace0edba9b947f337e0d132cdc6a67178737c35",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.35180364267903,
-    "x_rwy": 397.41899434855094,
-    "y_rwy": 0.008374218616058901,
-    "sink_rate": 0.6687186125400446,
-    "theta": 0.10646255607211742,
-    "phi": 0.033378496979841805,
-    "psi": 0.007900506651055374,
-    "speed": 57.46250731557923,
+    "time": 110.35162606496498,
+    "x_rwy": 397.6187520281159,
+    "y_rwy": 0.006294332593104906,
+    "sink_rate": 0.6748709449448631,
+    "theta": 0.10521191353707027,
+    "phi": 0.03341189734787442,
+    "psi": 0.007851311152853232,
+    "speed": 57.59739421584245,
     "contact": 1.0,
 }
 

@@ -46,6 +46,8 @@ def _row5_seed16(factor: float):
     params.update({f"{c}.seed": 16 + SEEDED[c] for c in ("wind", "sensors")})
     g = copy.deepcopy(load_gains())
     g["guidance"].update(glideslope_gust_feedforward=factor, glideslope_gust_time_constant_s=2.0)
+    # without the glideslope track law (sec. 7.16-gs), which settles this landing in 17.9 s by itself
+    g["longitudinal"].pop("law_track", None)
     r = fly(loop_scenario(params, t_max=80.0), gains=g)
     f = r.flight
     i = int(np.flatnonzero(f["autopilot.glideslope_engaged"] > 0.5)[0])

@@ -274,6 +274,14 @@ class Autopilot:
         if lt is not None:
             self._law_fused["lat_track"] = self._fused_law(self.law_l_track, self.law_l_track["A"], np.zeros(7))
             self._lat_track = "lat_track"
+        # the longitudinal law flown in glideslope track, if the design has one (docs/autopilot.md
+        # 7.16-gs): the approach law's model and path, a tighter glideslope error
+        gt = g["longitudinal"].get("law_track")
+        self._lon_track = "lon"
+        if gt is not None:
+            law = {k: _a(gt[k]) for k in ("He", "Hw", "Hz", "Hzeta", "Az")}
+            self._law_fused["lon_track"] = self._fused_law(law, law["Az"], self.x_trim3)
+            self._lon_track = "lon_track"
         self.Aw_lon = _a(lg["Aw"])
         self.Cw9 = _a(g["longitudinal"]["Cw9"])
         self._cw9_u, self._cw9_a = self.Cw9[0], self.Cw9[1]     # (the rows' views)
@@ -306,6 +314,9 @@ class Autopilot:
                              else gd.CAPTURE_ACCEL_MAX)
         # the bumpless engagement's time constant (s; _engage_offset), the design's: absent, none
         self.engage_tau = float(gu.get("engage_offset_tau_s", 0.0))
+        # the glideslope track law's start, in capture time constants after the glideslope
+        # capture (absent: from the glideslope-track mode on); it flies to the flare
+        self.gs_track_from = float(gu.get("gs_track_law_time", math.inf))
         self.decrab_tau, self.decrab_easy = gu["decrab_tau"], gu["decrab_easy_on"]
         self.bank_limit = gu["bank_limit"]
         self.flare_ctl = FlareControl(gu, self.T)
@@ -1387,7 +1398,11 @@ class Autopilot:
         # same). About the design mass's origin with the trim's force as forcing instead, Hzeta
         # turned it into a steady elevator and throttle rate (-0.18 rad, +0.32 rad/s at 48 t
         # on the path): the speed ran 8 m/s above V_app (x_trim3 in _fused_law's "lon")
-        u = self._feedback("lon", x3, entry.w, z, zdot, eta)   # (entry.w: _vertical_path's)
+        vm = self.vert_mode
+        axis = "lon"
+        if vm == gd.VERT_GS_TRACK or (vm == gd.VERT_GS_CAPTURE and t - self.t_engage_vert >= self.gs_track_from * self.gs_tau):
+            axis = self._lon_track
+        u = self._feedback(axis, x3, entry.w, z, zdot, eta)   # (entry.w: _vertical_path's)
         gs_gust = self.gs_gust
         if gs_gust.k > 0.0:          # (off, its command is None: not asked)
             du = gs_gust.command(self.vert_mode in (gd.VERT_GS_CAPTURE, gd.VERT_GS_TRACK), self.dHw_lon, Xo[9:15])

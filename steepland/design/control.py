@@ -77,8 +77,11 @@ def lateral_weights(dp: DesignPoint, cfg: dict, overrides: dict | None = None) -
     return Q, R
 
 
-def longitudinal_weights(dp: DesignPoint, cfg: dict) -> tuple[np.ndarray, np.ndarray]:
-    w = cfg["longitudinal"]["weights"]
+def longitudinal_weights(dp: DesignPoint, cfg: dict, overrides: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Q, R of the longitudinal law from [longitudinal.weights] and [longitudinal.control];
+    overrides: weights that replace some of [longitudinal.weights] (the glideslope track law's
+    [longitudinal.track_weights])."""
+    w = {**cfg["longitudinal"]["weights"], **(overrides or {})}
     c = cfg["longitudinal"]["control"]
     U0 = dp.U0
     ax = dp.lon3d
@@ -157,16 +160,21 @@ def design_laws(dp: DesignPoint, cfg: dict) -> dict[str, AxisLaw]:
     # (docs/autopilot.md 7.10) a tighter roll rate against the roll gusts near the ground; in
     # localizer track, once the capture path is flown in (7.13), a tighter offset against the
     # turbulence
-    for table, law_name in (("decrab_weights", "lateral_decrab"), ("track_weights", "lateral_track")):
-        over = cfg["lateral"].get(table)
+    # in glideslope track (7.16-gs) a tighter glideslope error against the slow downdrafts
+    phases = (("lateral", "decrab_weights", "lateral_decrab", lateral_weights, dp.lat, dp.lat.A.copy(), False),
+              ("lateral", "track_weights", "lateral_track", lateral_weights, dp.lat, dp.lat.A.copy(), False),
+              ("longitudinal", "track_weights", "longitudinal_track", longitudinal_weights, dp.lon3d,
+               longitudinal_Az(dp), True))
+    for key, table, law_name, weights, ax, Az, with_z in phases:
+        over = cfg[key].get(table)
         if not over:
             continue
-        unknown = sorted(set(over) - set(cfg["lateral"]["weights"]))
+        unknown = sorted(set(over) - set(cfg[key]["weights"]))
         if unknown:
-            raise ValueError(f"design configuration: [lateral.{table}] {unknown}: not keys of "
-                             f"[lateral.weights] ({', '.join(cfg['lateral']['weights'])})")
-        Qp, Rp = lateral_weights(dp, cfg, over)
-        laws[law_name] = design_axis(law_name, dp.lat, Qp, Rp, dp.lat.A.copy(), T, with_z=False)
+            raise ValueError(f"design configuration: [{key}.{table}] {unknown}: not keys of "
+                             f"[{key}.weights] ({', '.join(cfg[key]['weights'])})")
+        Qp, Rp = weights(dp, cfg, over)
+        laws[law_name] = design_axis(law_name, ax, Qp, Rp, Az, T, with_z=with_z)
     for law, key in ((law, name.split("_")[0]) for name, law in laws.items()):
         k = float(cfg[key].get("gust_feedforward", 1.0))
         law.Hw_optimal = law.Hw.copy()

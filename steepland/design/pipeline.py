@@ -74,6 +74,9 @@ PITCH_FLOOR_KEYS = ("flare_pitch_floor_deg", "flare_pitch_floor_gear_height", "f
 #: optional entries of sec. 7.15: the glideslope capture path's acceleration bound (g; absent: the
 #: autopilot's guidance.CAPTURE_ACCEL_MAX) and the bumpless engagement's time constant (s; absent: none)
 CAPTURE_BOUND_KEYS = ("gs_capture_accel_max_g", "engage_offset_tau_s")
+#: [guidance] keys of the glideslope track law's start (fmus/autopilot/autopilot.py
+#: _longitudinal_law; docs/autopilot.md 7.16-gs), written when the design file sets them
+GS_TRACK_LAW_KEYS = ("gs_track_law_time",)
 #: optional flare entries of sec. 8.12: the landing's margins for the turbulence measured on the glideslope
 #: (fmus/autopilot/turbulence_level.py)
 TURBULENCE_MARGIN_KEYS = ("flare_turbulence_rms_low", "flare_turbulence_rms_high", "flare_turbulence_sink_cut",
@@ -120,6 +123,7 @@ def aircraft_config(aircraft, config: str | Path | None = None) -> tuple[dict, s
     # the phase laws' weights were chosen on the B-737's landings (docs/autopilot.md 7.10, 7.13):
     # another airframe flies its one lateral law to touchdown unless its own file sets them
     cfg["lateral"] = {k: v for k, v in cfg["lateral"].items() if k not in ("decrab_weights", "track_weights")}
+    cfg["longitudinal"] = {k: v for k, v in cfg["longitudinal"].items() if k != "track_weights"}
     cfg, text = _scale_controls(cfg, text, aircraft_data.load(path))
     over = path.with_name(path.name[: -len(aircraft_data.SUFFIX)] + "_design.toml")
     if over.is_file():
@@ -247,7 +251,9 @@ def gains_dict(design: Design) -> dict:
         "longitudinal": {"law": _law_json(lon_law), "A9": _m(dp.lon.A), "B9": _m(dp.lon.B),
                          "D9": _m(dp.lon.D), "Cw9": _m(dp.lon.Cw),
                          "filter": _filter_json(design.filters["longitudinal"],
-                                                design.gain_sets["longitudinal"])},
+                                                design.gain_sets["longitudinal"]),
+                         **({"law_track": _law_json(design.laws["longitudinal_track"])}
+                            if "longitudinal_track" in design.laws else {})},
         "guidance": {
             "K_slip": _m(guidance.sideslip_map(dp)), "K_rates": _m(guidance.rate_map(dp)),
             "eq_M_inv": _m(eq["M_inv"]), "eq_S": _m(eq["S"]), "eq_a_u": _m(eq["a_u"]),
@@ -265,7 +271,8 @@ def gains_dict(design: Design) -> dict:
                                          "flare_ground_effect_time_constant_s",
                                          "glideslope_gust_feedforward", "glideslope_gust_time_constant_s",
                                          *LONG_PROTECTION_KEYS, *FLARE_RATE_AND_FLOOR_KEYS, *PITCH_FLOOR_KEYS,
-                                         *TURBULENCE_MARGIN_KEYS, *CAPTURE_BOUND_KEYS) if k in gd},
+                                         *TURBULENCE_MARGIN_KEYS, *CAPTURE_BOUND_KEYS,
+                                         *GS_TRACK_LAW_KEYS) if k in gd},
             "flare_touchdown_pitch_rise": float(gd["flare_touchdown_pitch_rise"]),
             "decrab_tau": float(gd["decrab_tau"]), "decrab_easy_on": float(gd["decrab_easy_on"]),
             "bank_limit": math.radians(float(gd["bank_limit_deg"])),

@@ -236,7 +236,7 @@ def report_lines(design: Design) -> list[str]:
         for law_name in [axis] + [f"{axis}_{ph}" for ph in ("decrab", "track") if f"{axis}_{ph}" in design.laws]:
             if law_name != axis:
                 ph = law_name.split("_")[1]
-                L.append(f"    the {ph} law ({law_name}, [lateral.{ph}_weights]):")
+                L.append(f"    the {ph} law ({law_name}, [{axis}.{ph}_weights]):")
             for r_ in loop_margins(design, law_name):
                 L.append(f"    {r_['input']:14s} GM {r_['sf_gm_low_db']:6.1f}/{r_['sf_gm_db']:+5.1f} dB "
                          f"PM {r_['sf_pm_deg']:5.1f} deg at {r_['sf_wc']:5.2f} rad/s | "
