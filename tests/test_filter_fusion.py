@@ -52,7 +52,9 @@ def _separate_feedback(ap, axis, x, W, z, zdot, eta):
     Hzeta (zeta - eta), the longitudinal state and path less the trim (sec. 8.6), the heading
     hold's zeta rows 2 and 5 equal to eta's."""
     lat = axis.startswith("lat")
-    L = {"lat_decrab": ap.law_l_decrab, "lat_track": ap.law_l_track}.get(axis) or (ap.law_l if lat else ap.law_g)
+    L = {"lat_decrab": ap.law_l_decrab, "lat_track": ap.law_l_track, "lon_track": ap.law_g_track}.get(axis) or (
+        ap.law_l if lat else ap.law_g
+    )
     x, W, z, zdot, eta = (np.asarray(v, float) for v in (x, W, z, zdot, eta))
     zeta = zdot - (L["A"] if lat else L["Az"]) @ z
     if axis == "lat_hold":
@@ -153,7 +155,7 @@ def test_fused_update_equals_the_separate_one_to_rounding(axis):
     assert 0.0 < worst < 1e-13 * size, (worst, size)
 
 
-@pytest.mark.parametrize("axis", ["lat", "lat_hold", "lat_decrab", "lon"])
+@pytest.mark.parametrize("axis", ["lat", "lat_hold", "lat_decrab", "lon", "lon_track"])
 def test_fused_law_products_equal_the_separate_ones_to_rounding(axis):
     """eq 109's products and the equilibrium's, at random unit-sized states (lists of floats,
     as the law passes them): the fused and the separate products differ, by ulps of the

@@ -277,10 +277,10 @@ class Autopilot:
         # the longitudinal law flown in glideslope track, if the design has one (docs/autopilot.md
         # 7.16-gs): the approach law's model and path, a tighter glideslope error
         gt = g["longitudinal"].get("law_track")
+        self.law_g_track = None if gt is None else {k: _a(gt[k]) for k in ("He", "Hw", "Hz", "Hzeta", "A", "Az")}
         self._lon_track = "lon"
         if gt is not None:
-            law = {k: _a(gt[k]) for k in ("He", "Hw", "Hz", "Hzeta", "Az")}
-            self._law_fused["lon_track"] = self._fused_law(law, law["Az"], self.x_trim3)
+            self._law_fused["lon_track"] = self._fused_law(self.law_g_track, self.law_g_track["Az"], self.x_trim3)
             self._lon_track = "lon_track"
         self.Aw_lon = _a(lg["Aw"])
         self.Cw9 = _a(g["longitudinal"]["Cw9"])
