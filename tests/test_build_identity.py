@@ -228,7 +228,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "af6c99d5f9ce932ce71e96b73dbb04261b95f2704983277bf23ee6e19cca7e2c",
-    "autopilot": "bf0b3e229ac7f58c622f70875f104f473703e626c40b802be09e551fc1867380",
+    "autopilot": "c8e3ea88b6c35ded4b3cd68cdbff37aad65fbff75e1ba5bee3829745fab1ea4b",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
