@@ -231,6 +231,11 @@ are this machine's test build's.
 The autopilot's for issue 12 (session 26, md11): a new optional flare entry,
 `flare_throttle_advance_max_dps` (FlareControl.throttle_rate; absent from both design files, the
 law's rate as before): the FMU's source changed, not its gains or its landing.
+Re-recorded in session 26 (s26-gs, docs/autopilot.md 7.16): the glideslope track law
+([longitudinal.track_weights] h_m 0.75, [guidance] gs_track_law_time 3) is on by default, so the
+autopilot digest and the default landing changed; the pin before was time 110.35180364267903,
+x_rwy 397.41899434855094, y_rwy 0.008374218616058901, sink_rate 0.6687186125400446, theta
+0.10646255607211742, phi 0.033378496979841805, psi 0.007900506651055374, speed 57.46250731557923.
 """
 
 from __future__ import annotations
@@ -248,21 +253,21 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "18179453c8e4215a8bfa52353d2caf524e3d49ee102fd088d0f8ab35187be0f3",
-    "autopilot": "783a585acb040b78e909193c09b6c2f107312995086fa8aaa77413da96b45a9c",
+    "autopilot": "b12733a44e6e66ef18c3924680c34171ed42656525e45ef967bec44d59e42a7a",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.35180364208026,
-    "x_rwy": 397.4189943128253,
-    "y_rwy": 0.00837421859856017,
-    "sink_rate": 0.6687186124641382,
-    "theta": 0.10646255607593667,
-    "phi": 0.03337849698213071,
-    "psi": 0.007900506652362735,
-    "speed": 57.4625073155974,
+    "time": 110.35162606496498,
+    "x_rwy": 397.6187520281159,
+    "y_rwy": 0.006294332593104906,
+    "sink_rate": 0.6748709449448631,
+    "theta": 0.10521191353707027,
+    "phi": 0.03341189734787442,
+    "psi": 0.007851311152853232,
+    "speed": 57.59739421584245,
     "contact": 1.0,
 }
 
