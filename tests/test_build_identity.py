@@ -207,6 +207,10 @@ only): seed 1 lands 397.42 m past the GPIP instead of 397.43 m, at 0.669 instead
 the pin before was time 110.36960472009306, x_rwy 397.4254135759551, y_rwy 0.07612085169283386,
 sink_rate 0.6727698398363868, theta 0.10660910605594157, phi 0.033353220487197736, psi
 0.007755833985149527, speed 57.443040784214475.
+The autopilot's digest re-recorded for session 26's head-wind entries (branch `s26-tsd`,
+docs/autopilot.md 8.18-tsd: the flare integral's gust hold, the aim point's and the final
+segment's head-wind shifts, all off): the default landing is main's bit for bit (flown side by
+side), the touchdown pin not re-recorded.
 """
 
 from __future__ import annotations
@@ -223,7 +227,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "af6c99d5f9ce932ce71e96b73dbb04261b95f2704983277bf23ee6e19cca7e2c",
-    "autopilot": "06497b6a152a7756a27235f0cd24c33ab3d148776aa1f227b2046ea1a8b37ed2",
+    "autopilot": "2fe7c33fa61739e1098398d6c020d11bfeadb7c89f3f8503a9c7d2634df25b45",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

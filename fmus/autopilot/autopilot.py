@@ -401,6 +401,7 @@ class Autopilot:
         self.flare_shift = 0.0             # m: flare path moved along x when engaged late
         self.t_final = math.nan
         self.long_elevator = 0.0           # rad: the long-landing protection's nose-down elevator
+        self.head_gust = 0.0               # m/s: the along-runway wind estimate less its low-pass (sec. 8.18-tsd)
         self.psi_crab = 0.0
         self.psi_hold = math.nan           # heading held while the localizer is armed
         self.t_init = math.nan             # when the filters started
@@ -478,10 +479,16 @@ class Autopilot:
         """The head wind along u (/U0) the flare's air-path pitch rate reads: eq 115's wind
         estimate split into its steady part (the w_x state's share of Cw9[0] W, and xi) and the
         gust states' rest, for FlareControl.rate_head_wind to choose and low-pass."""
+        steady, gust = self._head_wind_parts(Xl, Xo)
+        return self.flare_ctl.rate_head_wind(steady, gust)
+
+    def _head_wind_parts(self, Xl, Xo) -> tuple[float, float]:
+        """Eq 115's wind estimate along u (/U0, head wind positive) as its steady part (the
+        w_x state's share of Cw9[0] W, and xi) and the gust states' rest."""
         xi_u = self.eta_pred[3][0]
         entry = self._state_memo(Xl, Xo)
         steady = xi_u + self._cw9_u_row[self._i_wx - 9] * entry.xo[self._i_wx]
-        return self.flare_ctl.rate_head_wind(steady, self._wind_u(entry) + xi_u - steady)
+        return steady, self._wind_u(entry) + xi_u - steady
 
     def _ground_effect(self, xl: list, xo: list, xi_o) -> tuple | None:
         """GroundEffectModel.forcing at the state (xl, xo) (Python floats) with the steady
@@ -998,6 +1005,9 @@ class Autopilot:
         elif vm == gd.VERT_GS_CAPTURE:
             if abs(below) < 1.0 and abs(e["vz"] - e["vx"] * self.tan_gs) < 0.3:
                 self.vert_mode = gd.VERT_GS_TRACK
+        if self.flare_ctl.head_wind_active and self.vert_mode >= gd.VERT_GS_TRACK:
+            steady, gust = self._head_wind_parts(Xl, Xo)
+            self.head_gust = self.flare_ctl.track_head_wind((steady + gust) * self.U0)
         turb = self.turb
         turb_active = turb.active
         if turb_active and self.vert_mode == gd.VERT_GS_TRACK:
@@ -1010,6 +1020,10 @@ class Autopilot:
             self.t_flare = t
             if self.turb.level > 0.0:   # (0 when not active: the nominal path)
                 self._turbulence_flare_path()
+            if self.flare_ctl.aim_head_wind_s != 0.0:
+                self._head_wind_flare_path(self.flare_ctl.head_wind_lp)
+            if self.flare_ctl.target_head_wind_s != 0.0:
+                self.flare_ctl.target_for_head_wind(self.flare_ctl.head_wind_lp)
             # engaged late, far above the glideslope (a capture from above not completed):
             # the path is moved along x so that it asks for at most FLARE_LATE_HEIGHT m of
             # correction (it then lands that much longer) instead of a dive onto its
@@ -1054,9 +1068,22 @@ class Autopilot:
         nominal = self._flare_nominal
         h_f, self.v_td, aim = self.turb.landing(nominal.h_f, float(self.params["touchdown_sink_rate"]), nominal.aim_x)
         self.flare = gd.FlarePath(h_f, self.gs, self.v_td, aim, nominal.gear_offset, self.v_app)
-        self.flare_ctl.scale_integral(self.turb.integral_scale())
+        self.flare_ctl.scale_integral(self.turb.integral_scale(), self.turb.level)
         self.notes.append(f"t = {self.t:.2f} s: turbulence measured {self.turb.rms:.3f} m/s rms (level "
                           f"{self.turb.level:.2f}): flare from {h_f:.1f} m, sink {self.v_td:.2f} m/s, aim {aim:.0f} m")
+
+    def _head_wind_flare_path(self, head_wind: float) -> None:
+        """The flare path re-aimed for the estimated steady head wind (m/s) at the flare's
+        engagement (FlareControl.aim_for_head_wind, sec. 8.18-tsd); a path that cannot reach
+        that aim keeps the one it had."""
+        f = self.flare
+        aim = self.flare_ctl.aim_for_head_wind(f.aim_x, head_wind)
+        try:
+            self.flare = gd.FlarePath(f.h_f, self.gs, f.v_td, aim, f.gear_offset, self.v_app)
+        except ValueError as err:
+            self.notes.append(f"t = {self.t:.2f} s: head wind {head_wind:+.2f} m/s: aim {aim:.0f} m refused ({err})")
+            return
+        self.notes.append(f"t = {self.t:.2f} s: head wind {head_wind:+.2f} m/s estimated: aim {aim:.1f} m")
 
     def _gear_height(self, e: dict) -> float:
         """The estimated height of the lower main-gear tyre above the runway (m), from the
@@ -1295,7 +1322,7 @@ class Autopilot:
             gam = -math.asin(min(v_td / vg, 0.5))
         retard = False
         if vm >= gd.VERT_FLARE:
-            h_d = self.flare_ctl.height_command(e["h"], h_d, gear)
+            h_d = self.flare_ctl.height_command(e["h"], h_d, gear, self.head_gust)
             retard = self.flare_ctl.update_retard(gear)
             self.long_elevator = self.flare_ctl.long_elevator(e["h"] - h_d, -hdot_d, e["vz"])
             if vm >= gd.VERT_FINAL:   # (the floor bounds the final segment's attitude, sec. 8.13)

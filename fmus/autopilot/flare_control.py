@@ -95,6 +95,20 @@ class FlareControl:
         # small steady error integrates at the full rate, a gust's large transient one is capped
         # (docs/autopilot.md sec. 8.17)
         self.int_error_limit = float(guidance.get("flare_integral_error_limit", 0.0))
+        # m/s: the integral holds while the estimated gust along the runway exceeds this (0:
+        # never): an airspeed gust's height error is an energy transient that reverses with
+        # the gust, not the lift bias the integral is for (docs/autopilot.md sec. 8.18-tsd)
+        self.int_gust_hold = float(guidance.get("flare_integral_gust_hold", 0.0))
+        # s: the aim point moved short by this times the estimated steady head wind at the
+        # flare's engagement (0: the fixed aim; aim_for_head_wind, sec. 8.18-tsd)
+        self.aim_head_wind_s = float(guidance.get("flare_aim_head_wind_s", 0.0))
+        # s: the low-pass of the estimated wind along the runway both read (track_head_wind),
+        # run from the glideslope track on: the filter's steady-wind state swung -2 to +3.6
+        # m/s in a second in Table 2's high turbulence, its gust states' part by 0.75 m/s
+        self.head_wind_tau = float(guidance.get("flare_head_wind_time_constant_s", 0.0))
+        # s: the final segment's targets (final_sink_rate's) moved short by this times that
+        # head wind at the flare's engagement (0: fixed; target_for_head_wind, sec. 8.18-tsd)
+        self.target_head_wind_s = float(guidance.get("flare_final_target_head_wind_s", 0.0))
         self.gust_ff = float(guidance.get("flare_gust_feedforward", 0.0))
         self.gust_tau = float(guidance.get("flare_gust_time_constant_s", 0.0))
         # the filter's own wind estimate's share of the feed-forward and its low-pass, once the
@@ -138,6 +152,7 @@ class FlareControl:
         # the re-aim's own target, beyond the hand-over's: re-aimed at flare_final_target_x the
         # landings that end near it were asked for more sink as the distance to it closed
         self.steer_target_x = float(guidance.get("flare_final_steer_target_x", self.final_target_x))
+        self.targets_nominal = (self.final_target_x, self.steer_target_x)
         # the long-landing protection: the predicted touchdown point past which the thrust goes
         # (0: off), below which gear height it is watched, the least sink rate of the prediction
         # and the lever above idle left to the speed hold once it acts
@@ -167,6 +182,7 @@ class FlareControl:
 
     def reset(self) -> None:
         self.k_int = self.k_int_nominal   # 1/s: the integral's rate (scale_integral's at the flare)
+        self.gust_hold_on = False  # the gust hold acts in this landing (scale_integral's level > 0)
         self.integral = 0.0        # m s: integrated height error over the flare path
         self.retard = False        # latched once the gear is below the retard height
         self.gust_lp = 0.0         # low-passed gust feed-forward command (rad, etc.)
@@ -181,11 +197,17 @@ class FlareControl:
         self.v_final = math.nan    # m/s: the final segment's constant sink-rate command
         self.long_protect = False  # the predicted touchdown passed flare_long_protect_x (latched)
         self.rate_wind_lp = math.nan  # m/s: rate_head_wind's low-passed head wind
+        self.head_wind_lp = math.nan  # m/s: track_head_wind's low-passed head wind
+        self.final_target_x, self.steer_target_x = self.targets_nominal
 
-    def scale_integral(self, factor: float) -> None:
+    def scale_integral(self, factor: float, level: float = 0.0) -> None:
         """The integral's rate for this landing: flare_integral_rate times factor (the
-        measured turbulence's, turbulence_level.py integral_scale; docs/autopilot.md sec. 8.17)."""
+        measured turbulence's, turbulence_level.py integral_scale; docs/autopilot.md sec. 8.17);
+        the gust hold (int_gust_hold) acts only at a measured turbulence level above 0: in the
+        calm shear rows the high-passed wind estimate passed the hold too and those landings
+        floated 8-11 m further (sec. 8.18-tsd)."""
         self.k_int = self.k_int_nominal * factor
+        self.gust_hold_on = level > 0.0
 
     def start_final(self, t: float, h: float, v_final: float) -> None:
         """The final segment's ramp starts at the estimated height h and descends at the
@@ -265,20 +287,52 @@ class FlareControl:
         self.rate_wind_lp = w if math.isnan(lp) else _lag(lp, w, self.T, self.air_path_tau)
         return self.rate_wind_lp
 
+    @property
+    def head_wind_active(self) -> bool:
+        return self.aim_head_wind_s != 0.0 or self.int_gust_hold > 0.0 or self.target_head_wind_s != 0.0
+
+    def target_for_head_wind(self, head_wind: float) -> None:
+        """The final segment's targets for the estimated steady head wind (m/s) at the flare's
+        engagement, each less target_head_wind_s x head_wind: they set its sink rate only where
+        the aircraft hands over high (final_sink_rate's floor is v_td), as a head-wind aircraft
+        does, and not on the flare path, where Table 2 row 15 seed 5 touches down."""
+        self.final_target_x, self.steer_target_x = (x - self.target_head_wind_s * head_wind
+                                                     for x in self.targets_nominal)
+
+    def track_head_wind(self, head_wind: float) -> float:
+        """The estimated wind along the runway (head wind positive, eq 115's whole estimate)
+        low-passed with head_wind_tau from its first value; returns the gust, the estimate
+        less its low-pass (height_command's hold reads it)."""
+        lp = self.head_wind_lp
+        self.head_wind_lp = head_wind if math.isnan(lp) else _lag(lp, head_wind, self.T, self.head_wind_tau)
+        return head_wind - self.head_wind_lp
+
+    def aim_for_head_wind(self, aim_x: float, head_wind: float) -> float:
+        """The aim point for the estimated steady head wind (m/s) at the flare's engagement:
+        aim_x less aim_head_wind_s x head_wind. The law's flare hands a head-wind aircraft
+        over higher than a tail-wind one (0.6-0.8 m at Table 2's 5.14 m/s, sec. 8.16) and
+        the final segment carries that height 20-25 m further; the shift takes that share
+        of the touchdown point back where it is made, at the path's end."""
+        return aim_x - self.aim_head_wind_s * head_wind
+
     def final_height(self, t: float) -> float:
         """The final segment's height command at t: the ramp at the sink rate v_final."""
         return self.h_ramp - self.v_final * (t - self.t_ramp)
 
-    def height_command(self, h: float, h_d: float, gear_height: float) -> float:
+    def height_command(self, h: float, h_d: float, gear_height: float, gust: float = 0.0) -> float:
         """The path's height h_d corrected by the integral action (h the estimate). It
         integrates only below `flare_integral_gear_height` of estimated gear height (0:
         the whole flare): the lift bias it is for grows in the ground cushion, and above
         it the error it would integrate is the pull-up's transient lag, whose windup
-        carried the aircraft 0.5 m above the path to the runway (docs sec. 8.1)."""
+        carried the aircraft 0.5 m above the path to the runway (docs sec. 8.1). With
+        int_gust_hold it holds while the estimated gust along the runway (gust, m/s)
+        is larger: Table 2 row 15 seed 5 wound it up on a head gust's climb and then
+        levelled off on the runway 60-100 m short when the gust reversed (sec. 8.17)."""
         if self.k_int <= 0.0:
             return h_d
         bound = self.int_limit / self.k_int
-        if self.int_gear_height <= 0.0 or gear_height <= self.int_gear_height:
+        if (self.int_gear_height <= 0.0 or gear_height <= self.int_gear_height) and \
+                not (self.gust_hold_on and self.int_gust_hold > 0.0 and abs(gust) > self.int_gust_hold):
             e = h - h_d
             if self.int_error_limit > 0.0:
                 e = min(max(e, -self.int_error_limit), self.int_error_limit)

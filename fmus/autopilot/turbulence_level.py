@@ -40,6 +40,8 @@ class TurbulenceLevel:
         self.height_rise = float(guidance.get("flare_turbulence_height_rise", 0.0))
         self.aim_shift = float(guidance.get("flare_turbulence_aim_shift", 0.0))
         self.integral_factor = float(guidance.get("flare_turbulence_integral_factor", 1.0))
+        # the flare integral's gust hold acts at a level above 0 (FlareControl.scale_integral)
+        self.gust_hold = float(guidance.get("flare_integral_gust_hold", 0.0)) > 0.0
         for key, value in (("flare_turbulence_rms_low", self.rms_low), ("flare_turbulence_rms_high", self.rms_high),
                            ("flare_turbulence_sink_cut", self.sink_cut),
                            ("flare_turbulence_height_rise", self.height_rise),
@@ -54,7 +56,8 @@ class TurbulenceLevel:
     def active(self) -> bool:
         """Whether any margin can be non-zero (the law is the plain one otherwise)."""
         return self.rms_high > self.rms_low and (self.sink_cut > 0.0 or self.height_rise > 0.0
-                                                 or self.aim_shift != 0.0 or self.integral_factor != 1.0)
+                                                 or self.aim_shift != 0.0 or self.integral_factor != 1.0
+                                                 or self.gust_hold)
 
     def reset(self) -> None:
         self.sum_sq = 0.0   # (m/s)^2: the vertical gust estimate squared, summed over the samples

@@ -68,6 +68,9 @@ LONG_PROTECTION_KEYS = ("flare_long_protect_x", "flare_long_protect_gear_height"
 #: optional flare entries of sec. 8.10: the air-path pitch rate's wind signal and the speed floor's latch
 FLARE_RATE_AND_FLOOR_KEYS = ("flare_pitch_rate_steady_wind", "flare_pitch_rate_wind_time_constant_s",
                       "flare_speed_floor_persistence_s")
+#: optional flare entries of sec. 8.18-tsd: the aim point's head-wind shift, the integral's gust hold
+HEAD_WIND_KEYS = ("flare_aim_head_wind_s", "flare_integral_gust_hold", "flare_head_wind_time_constant_s",
+                  "flare_final_target_head_wind_s")
 #: optional flare entries of sec. 8.13: the final segment's pitch-attitude floor (FlareControl.pitch_floor)
 PITCH_FLOOR_KEYS = ("flare_pitch_floor_deg", "flare_pitch_floor_gear_height", "flare_pitch_floor_elevator_deg_per_deg",
                     "flare_pitch_floor_elevator_max_deg")
@@ -264,7 +267,7 @@ def gains_dict(design: Design) -> dict:
                                          "flare_gust_turbulence_time_constant_s",
                                          "flare_ground_effect_time_constant_s",
                                          "glideslope_gust_feedforward", "glideslope_gust_time_constant_s",
-                                         *LONG_PROTECTION_KEYS, *FLARE_RATE_AND_FLOOR_KEYS, *PITCH_FLOOR_KEYS,
+                                         *LONG_PROTECTION_KEYS, *FLARE_RATE_AND_FLOOR_KEYS, *PITCH_FLOOR_KEYS, *HEAD_WIND_KEYS,
                                          *TURBULENCE_MARGIN_KEYS, *CAPTURE_BOUND_KEYS) if k in gd},
             "flare_touchdown_pitch_rise": float(gd["flare_touchdown_pitch_rise"]),
             "decrab_tau": float(gd["decrab_tau"]), "decrab_easy_on": float(gd["decrab_easy_on"]),
