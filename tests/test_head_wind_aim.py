@@ -50,3 +50,43 @@ def test_the_integral_holds_while_the_gust_is_large():
     held.int_gear_height = 8.0
     held.height_command(0.8, 0.0, 9.0, 0.0)
     assert held.integral == 0.0
+
+
+#: sec. 8.16's air-path pitch rate, as sec. 8.18-tsd flew it
+AIR_PATH = {
+    "flare_pitch_rate_air_path": 1.0,
+    "flare_pitch_rate_steady_wind": 1.0,
+    "flare_pitch_rate_wind_time_constant_s": 2.0,
+}
+HOLD = {"flare_integral_gust_hold": 1.0, "flare_head_wind_time_constant_s": 5.0}
+
+
+def _row(row: int, seed: int, guidance: dict):
+    """A Table 2 row flown in process with the seeds steepland.fly derives from `seed`."""
+    import copy
+
+    from steepland.campaign.replay import loop_scenario
+    from steepland.cosim.closed_loop import fly
+    from steepland.cosim.flight import SEEDED
+    from steepland.ssp.scenarios import TABLE2
+    from steepland_autopilot.autopilot import load_gains
+
+    p = dict(TABLE2[row - 1].parameters())
+    p["wind.seed"] = seed + SEEDED["wind"]
+    p["sensors.seed"] = seed + SEEDED["sensors"]
+    g = copy.deepcopy(load_gains())
+    g["guidance"].update(guidance)
+    return fly(loop_scenario(p), gains=g)
+
+
+def test_row_15_seed_5_stays_off_the_runway_with_the_hold_and_a_calm_shear_row_is_untouched():
+    # measured in process: 296.5 m with the air-path rate alone, 374.0 m with the hold
+    without = _row(15, 5, AIR_PATH)
+    with_ = _row(15, 5, dict(AIR_PATH, **HOLD))
+    assert without.touchdown["x"] < 320.0
+    assert 350.0 < with_.touchdown["x"] < 420.0 and with_.touchdown["sink_rate"] < 0.6
+    assert with_.autopilot.flare_ctl.gust_hold_on
+    # the tail wind with shear and no turbulence: below the band, no hold, the same landing
+    calm = (_row(20, 1, AIR_PATH), _row(20, 1, dict(AIR_PATH, **HOLD)))
+    assert not calm[1].autopilot.flare_ctl.gust_hold_on
+    assert calm[0].touchdown["x"] == calm[1].touchdown["x"]
