@@ -227,7 +227,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "af6c99d5f9ce932ce71e96b73dbb04261b95f2704983277bf23ee6e19cca7e2c",
-    "autopilot": "2fe7c33fa61739e1098398d6c020d11bfeadb7c89f3f8503a9c7d2634df25b45",
+    "autopilot": "8bf906ecf8ec19c2aef8826d748b09ece7e71f91a8475d262bd363c892c19351",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

@@ -52,6 +52,19 @@ def test_the_integral_holds_while_the_gust_is_large():
     assert held.integral == 0.0
 
 
+def test_the_above_only_hold_stops_the_head_gusts_wind_up_and_lets_a_low_aircraft_be_lifted():
+    c = FlareControl(
+        dict(G, flare_integral_gust_hold=1.0, flare_integral_gust_hold_above_only=1.0), 0.1
+    )
+    c.scale_integral(1.0, 1.0)
+    c.height_command(0.8, 0.0, 1.0, 2.0)  # above the path in a head gust: held
+    assert c.integral == 0.0
+    c.height_command(-0.8, 0.0, 1.0, -2.0)  # below it in a tail gust: integrates
+    assert c.integral == pytest.approx(-0.08)
+    c.height_command(0.8, 0.0, 1.0, -2.0)  # above it in a tail gust: integrates
+    assert c.integral == pytest.approx(0.0)
+
+
 #: sec. 8.16's air-path pitch rate, as sec. 8.18-tsd flew it
 AIR_PATH = {
     "flare_pitch_rate_air_path": 1.0,

@@ -99,6 +99,10 @@ class FlareControl:
         # never): an airspeed gust's height error is an energy transient that reverses with
         # the gust, not the lift bias the integral is for (docs/autopilot.md sec. 8.18-tsd)
         self.int_gust_hold = float(guidance.get("flare_integral_gust_hold", 0.0))
+        # 1: the hold only for the wind-up a head gust makes, the aircraft above the path and the
+        # gust along the runway positive (0: either sign); held both ways, it also kept the
+        # integral from lifting aircraft a gust had put below the path (sec. 8.18-tsd)
+        self.int_gust_hold_above = bool(guidance.get("flare_integral_gust_hold_above_only", 0.0))
         # s: the aim point moved short by this times the estimated steady head wind at the
         # flare's engagement (0: the fixed aim; aim_for_head_wind, sec. 8.18-tsd)
         self.aim_head_wind_s = float(guidance.get("flare_aim_head_wind_s", 0.0))
@@ -332,12 +336,20 @@ class FlareControl:
             return h_d
         bound = self.int_limit / self.k_int
         if (self.int_gear_height <= 0.0 or gear_height <= self.int_gear_height) and \
-                not (self.gust_hold_on and self.int_gust_hold > 0.0 and abs(gust) > self.int_gust_hold):
+                not self._gust_holds(h - h_d, gust):
             e = h - h_d
             if self.int_error_limit > 0.0:
                 e = min(max(e, -self.int_error_limit), self.int_error_limit)
             self.integral = min(max(self.integral + e * self.T, -bound), bound)
         return h_d - self.k_int * self.integral
+
+    def _gust_holds(self, e: float, gust: float) -> bool:
+        """Whether the integral holds at height error e (m) and gust (m/s, head positive)."""
+        if not (self.gust_hold_on and self.int_gust_hold > 0.0):
+            return False
+        if self.int_gust_hold_above:
+            return gust > self.int_gust_hold and e > 0.0
+        return abs(gust) > self.int_gust_hold
 
     def update_retard(self, gear_height: float) -> bool:
         if self.retard_rate > 0.0 and gear_height <= self.retard_height:

@@ -69,7 +69,8 @@ LONG_PROTECTION_KEYS = ("flare_long_protect_x", "flare_long_protect_gear_height"
 FLARE_RATE_AND_FLOOR_KEYS = ("flare_pitch_rate_steady_wind", "flare_pitch_rate_wind_time_constant_s",
                       "flare_speed_floor_persistence_s")
 #: optional flare entries of sec. 8.18-tsd: the aim point's head-wind shift, the integral's gust hold
-HEAD_WIND_KEYS = ("flare_aim_head_wind_s", "flare_integral_gust_hold", "flare_head_wind_time_constant_s",
+HEAD_WIND_KEYS = ("flare_aim_head_wind_s", "flare_integral_gust_hold", "flare_integral_gust_hold_above_only",
+                  "flare_head_wind_time_constant_s",
                   "flare_final_target_head_wind_s")
 #: optional flare entries of sec. 8.13: the final segment's pitch-attitude floor (FlareControl.pitch_floor)
 PITCH_FLOOR_KEYS = ("flare_pitch_floor_deg", "flare_pitch_floor_gear_height", "flare_pitch_floor_elevator_deg_per_deg",
