@@ -236,6 +236,10 @@ Re-recorded in session 26 (s26-gs, docs/autopilot.md 7.16): the glideslope track
 autopilot digest and the default landing changed; the pin before was time 110.35180364267903,
 x_rwy 397.41899434855094, y_rwy 0.008374218616058901, sink_rate 0.6687186125400446, theta
 0.10646255607211742, phi 0.033378496979841805, psi 0.007900506651055374, speed 57.46250731557923.
+The autopilot's digest re-recorded for session 26's head-wind entries (branch `s26-tsd`,
+docs/autopilot.md 8.20: the flare integral's gust hold, the aim point's and the final
+segment's head-wind shifts, all off): the default landing is main's bit for bit (flown side by
+side), the touchdown pin not re-recorded.
 """
 
 from __future__ import annotations
@@ -253,7 +257,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "18179453c8e4215a8bfa52353d2caf524e3d49ee102fd088d0f8ab35187be0f3",
-    "autopilot": "b12733a44e6e66ef18c3924680c34171ed42656525e45ef967bec44d59e42a7a",
+    "autopilot": "c0b6c7f842ef44daf43e22857f17fa712dfc5fcc2839802f74200a45faeedaae",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

@@ -71,6 +71,11 @@ FLARE_RATE_AND_FLOOR_KEYS = ("flare_pitch_rate_steady_wind", "flare_pitch_rate_w
 #: optional flare entry of docs/md11-data.md "Session 26": the law's throttle advance on the flare
 #: path before the retard, deg/s at most (FlareControl.throttle_rate; absent: unbounded)
 FLARE_THROTTLE_KEYS = ("flare_throttle_advance_max_dps",)
+
+#: optional flare entries of sec. 8.20: the aim point's head-wind shift, the integral's gust hold
+HEAD_WIND_KEYS = ("flare_aim_head_wind_s", "flare_integral_gust_hold", "flare_integral_gust_hold_above_only",
+                  "flare_head_wind_time_constant_s",
+                  "flare_final_target_head_wind_s")
 #: optional flare entries of sec. 8.13: the final segment's pitch-attitude floor (FlareControl.pitch_floor)
 PITCH_FLOOR_KEYS = ("flare_pitch_floor_deg", "flare_pitch_floor_gear_height", "flare_pitch_floor_elevator_deg_per_deg",
                     "flare_pitch_floor_elevator_max_deg")
@@ -279,7 +284,7 @@ def gains_dict(design: Design) -> dict:
                                          "flare_ground_effect_time_constant_s",
                                          "glideslope_gust_feedforward", "glideslope_gust_time_constant_s",
                                          *LONG_PROTECTION_KEYS, *FLARE_RATE_AND_FLOOR_KEYS, *FLARE_THROTTLE_KEYS,
-                                         *PITCH_FLOOR_KEYS, *PITCH_CEILING_KEYS,
+                                         *PITCH_FLOOR_KEYS, *PITCH_CEILING_KEYS, *HEAD_WIND_KEYS,
                                          *TURBULENCE_MARGIN_KEYS, *CAPTURE_BOUND_KEYS,
                                          *GS_TRACK_LAW_KEYS) if k in gd},
             "flare_touchdown_pitch_rise": float(gd["flare_touchdown_pitch_rise"]),
