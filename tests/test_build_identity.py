@@ -207,6 +207,11 @@ only): seed 1 lands 397.42 m past the GPIP instead of 397.43 m, at 0.669 instead
 the pin before was time 110.36960472009306, x_rwy 397.4254135759551, y_rwy 0.07612085169283386,
 sink_rate 0.6727698398363868, theta 0.10660910605594157, phi 0.033353220487197736, psi
 0.007755833985149527, speed 57.443040784214475.
+The autopilot's for issue 11 item 2 (session 26, branch `s26-sink`, docs/autopilot.md 8.18-sink
+round 2): the optional [guidance] keys flare_ground_effect_lag_gear_height and
+flare_ground_effect_lag_runway_s (absent from the gains file: off); the touchdown unchanged
+(on one machine, main's sources and these gave the same repr of the default landing, the
+committed gains file's build and the freshly designed one's).
 """
 
 from __future__ import annotations
@@ -223,7 +228,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "af6c99d5f9ce932ce71e96b73dbb04261b95f2704983277bf23ee6e19cca7e2c",
-    "autopilot": "06497b6a152a7756a27235f0cd24c33ab3d148776aa1f227b2046ea1a8b37ed2",
+    "autopilot": "2082dc19c3601ab7c2817fabd85a48128c493d114cdbec851206de0ba84164a0",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

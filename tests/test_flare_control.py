@@ -11,7 +11,7 @@ import pytest
 
 from steepland.cosim.closed_loop import Scenario, fly
 from steepland_autopilot.autopilot import Autopilot, load_gains
-from steepland_autopilot.flare_control import FlareControl
+from steepland_autopilot.flare_control import GROUND_EFFECT_LAG_KEY, FlareControl
 
 
 def _control() -> FlareControl:
@@ -249,6 +249,29 @@ def test_ground_effect_lift_part_has_its_own_low_pass():
     a, b = FlareControl(gu, 0.1), FlareControl({**gu, "flare_ground_effect_time_constant_s": 0.0}, 0.1)
     est = np.array([0.0, 1.0])
     assert a.gust_command(dHw, est, np.zeros(2))[0] == b.gust_command(dHw, est, np.zeros(2))[0] != 0.0
+
+
+def test_ground_effect_lag_shrinks_with_the_gear_height_below_its_option_height():
+    """flare_ground_effect_lag_gear_height (docs/autopilot.md sec. 8.18-sink, round 2): off (0,
+    the design file's) the model-lift part's low-pass is the same at any gear height, a negative
+    gear estimate too; on, above its height the same, at half of it half the time constant, at
+    or below the runway none."""
+    import numpy as np
+
+    gu = dict(load_gains()["guidance"])
+    assert GROUND_EFFECT_LAG_KEY not in gu
+    dHw = np.array([[0.0, 0.5], [0.0, 0.0], [0.0, 0.0]])
+    W, W_ge = np.zeros(2), np.array([0.0, 1.0])
+    tau, full = FlareControl(gu, 0.1).ge_tau, -FlareControl(gu, 0.1).gust_ff * 0.5
+    first = full * 0.1 / tau
+    for gear in (math.nan, 5.0, 0.2, -0.3):
+        assert FlareControl(gu, 0.1).gust_command(dHw, W, W_ge, gear)[0] == first
+    on = {**gu, GROUND_EFFECT_LAG_KEY: 4.0}
+    assert FlareControl(on, 0.1).gust_command(dHw, W, W_ge, 4.0)[0] == first
+    assert FlareControl(on, 0.1).gust_command(dHw, W, W_ge, 2.0)[0] == pytest.approx(2.0 * first, rel=1e-12)
+    assert FlareControl(on, 0.1).gust_command(dHw, W, W_ge, -0.3)[0] == pytest.approx(full, rel=1e-12)
+
+
 def test_the_final_ramp_slides_down_to_an_aircraft_below_it_and_re_aims_its_sink_rate():
     """docs/autopilot.md sec. 8.10: while the aircraft sinks slower than the ramp, steer_final
     re-anchors the ramp without a step and asks for the sink rate that reaches the re-aim's

@@ -30,6 +30,7 @@ from flare_sink_estimate import NO_TURBULENCE, _row_scenario
 from steepland.cosim.closed_loop import fly
 from steepland.design.pipeline import TURBULENCE_MARGIN_KEYS
 from steepland_autopilot.autopilot import load_gains
+from steepland_autopilot.flare_control import GROUND_EFFECT_LAG_KEY, GROUND_EFFECT_LAG_RUNWAY_KEY
 
 VERT_FINAL = 5
 
@@ -61,7 +62,8 @@ def landing(row: int, seed: int, gains: dict, ground_effect: float) -> dict:
             "protect": float(ap.flare_ctl.long_protect),
             "x": td["x"], "sink": td["sink_rate"], "sink_handover": float(tr["vz_rwy"][k]),
             "gear_handover": float(tr["height_main_gear"][k]), "final_s": td["time"] - float(t[k]),
-            "decel": float(tr["airspeed_true"][k] - tr["airspeed_true"][j]) / float(t[j] - t[k]),
+            # (handed over on the touchdown's own sample: no segment, no fall)
+            "decel": float(tr["airspeed_true"][k] - tr["airspeed_true"][j]) / (float(t[j] - t[k]) or math.inf),
             "sink_error": float(a["vz_est"][j] - tr["vz_rwy"][j]), "q_deg_s": math.degrees(tr["q_body"][j])}
 
 
@@ -75,7 +77,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     gains = copy.deepcopy(load_gains())
     for key, value in args.set:
-        if key not in gains["guidance"] and key not in TURBULENCE_MARGIN_KEYS:
+        if key not in gains["guidance"] and key not in (*TURBULENCE_MARGIN_KEYS, GROUND_EFFECT_LAG_KEY, GROUND_EFFECT_LAG_RUNWAY_KEY):
             raise SystemExit(f"--set: {key!r} is not a [guidance] constant of the gains file")
         gains["guidance"][key] = value
     ge = 1.0

@@ -1398,7 +1398,8 @@ class Autopilot:
         if not self.lon_flying or self.lon_bump == self.lon_bump:
             u[0] += self._engage_offset(t, float(u[0]))
         if self.vert_mode >= gd.VERT_FLARE:
-            u = u + self.flare_ctl.gust_command(self.dHw_lon, Xo[9:15], self._flare_ground_effect(Xl, Xo))
+            gear = entry.gear if entry.gear is not None else math.nan   # (_vertical_path's)
+            u = u + self.flare_ctl.gust_command(self.dHw_lon, Xo[9:15], self._flare_ground_effect(Xl, Xo), gear)
             u[0] += self.long_elevator
             u[2] = self.flare_ctl.throttle_rate(float(u[2]), self._throttle_lever(entry) - self.ac["throttle_min"])
         return u

@@ -78,6 +78,11 @@ from __future__ import annotations
 
 import math
 
+#: the [guidance] key of FlareControl.ge_lag_height, optional (absent: 0, off)
+GROUND_EFFECT_LAG_KEY = "flare_ground_effect_lag_gear_height"
+#: the [guidance] key of FlareControl.ge_lag_runway, optional (absent: 0 s)
+GROUND_EFFECT_LAG_RUNWAY_KEY = "flare_ground_effect_lag_runway_s"
+
 
 def _lag(prev, x, T: float, tau: float):
     """One sample T of a first-order lag of time constant tau from prev toward x (floats or
@@ -105,6 +110,14 @@ class FlareControl:
         # the model's lift part's own low-pass (gust_command's W_ge), by default the gust_tau
         # of the filter's estimate it replaced (docs/autopilot.md sec. 8.11)
         self.ge_tau = float(guidance.get("flare_ground_effect_time_constant_s", self.gust_tau))
+        # m: below this estimated gear height that low-pass's time constant goes linearly with
+        # the gear height from ge_tau to ge_lag_runway (s) at the runway: the lag the lift
+        # feed-forward should have where the cushion grows fastest, in the last metres, where
+        # lagged by 1 s it let the aircraft ride above the path and the integral pull it down
+        # at the hand-over (docs/autopilot.md sec. 8.18-sink, round 2; 0: off, the whole
+        # flare at ge_tau)
+        self.ge_lag_height = float(guidance.get(GROUND_EFFECT_LAG_KEY, 0.0))
+        self.ge_lag_runway = float(guidance.get(GROUND_EFFECT_LAG_RUNWAY_KEY, 0.0))
         self.retard_height = float(guidance.get("flare_retard_gear_height", 0.0))
         self.retard_rate = math.radians(float(guidance.get("flare_retard_rate_dps", 0.0)))
         self.retard_drop = float(guidance.get("flare_retard_speed_drop", 1.0e9))
@@ -375,7 +388,7 @@ class FlareControl:
         top = min(self.hold_top, self.long_lever) if self.long_protect else self.hold_top
         return min(rate, (top - lever_above_idle) / self.T)
 
-    def gust_command(self, dHw, W, W_ge=None):
+    def gust_command(self, dHw, W, W_ge=None, gear_height=math.nan):
         """The flare's extra command from the gust feed-forward: gust_ff x (Hw_optimal -
         Hw) W (zero on the steady-wind columns), low-passed with gust_time_constant so
         that the slow part (the ground-effect lift the filter reads as an updraft) passes
@@ -385,7 +398,8 @@ class FlareControl:
         (turbulence_time_constant): the lift the model misses, which builds up over seconds.
         The model's part has its own low-pass (ground_effect_time_constant, by default
         gust_time_constant): it has no turbulence in it, and lagged it answers the cushion a
-        second late (docs/autopilot.md sec. 8.11)."""
+        second late (docs/autopilot.md sec. 8.11); below ge_lag_height of gear_height (the
+        estimate) that low-pass's time constant goes linearly to ge_lag_runway at the runway."""
         if self.gust_ff <= 0.0:
             return 0.0
         if W_ge is None:
@@ -396,6 +410,8 @@ class FlareControl:
                 v = -self.gust_ff * self.turb_factor * (dHw @ W)
                 self.turb_lp = _lag(self.turb_lp, v, self.T, self.turb_tau)
         tau = self.gust_tau if W_ge is None else self.ge_tau
+        if W_ge is not None and self.ge_lag_height > 0.0 and gear_height < self.ge_lag_height:
+            tau = self.ge_lag_runway + (tau - self.ge_lag_runway) * max(gear_height, 0.0) / self.ge_lag_height
         if tau > 0.0:
             self.gust_lp = _lag(self.gust_lp, u, self.T, tau)
             u = self.gust_lp

@@ -262,7 +262,7 @@ def gains_dict(design: Design) -> dict:
                                          "flare_speed_hold_time_constant_s", "flare_speed_hold_max_deg",
                                          "flare_ground_effect_feedforward", "flare_gust_turbulence_factor",
                                          "flare_gust_turbulence_time_constant_s",
-                                         "flare_ground_effect_time_constant_s",
+                                         "flare_ground_effect_time_constant_s", "flare_ground_effect_lag_gear_height", "flare_ground_effect_lag_runway_s",
                                          "glideslope_gust_feedforward", "glideslope_gust_time_constant_s",
                                          *LONG_PROTECTION_KEYS, *FLARE_RATE_AND_FLOOR_KEYS, *PITCH_FLOOR_KEYS,
                                          *TURBULENCE_MARGIN_KEYS, *CAPTURE_BOUND_KEYS) if k in gd},
