@@ -240,6 +240,11 @@ The autopilot's digest re-recorded for session 26's head-wind entries (branch `s
 docs/autopilot.md 8.20: the flare integral's gust hold, the aim point's and the final
 segment's head-wind shifts, all off): the default landing is main's bit for bit (flown side by
 side), the touchdown pin not re-recorded.
+The autopilot's for issue 11 item 2 (session 26, branch `s26-sink`, docs/autopilot.md 8.18
+round 2): the optional [guidance] keys flare_ground_effect_lag_gear_height and
+flare_ground_effect_lag_runway_s (absent from the gains file: off); the touchdown unchanged
+(on one machine, main's sources and these gave the same repr of the default landing, the
+committed gains file's build and the freshly designed one's).
 """
 
 from __future__ import annotations
@@ -257,7 +262,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "18179453c8e4215a8bfa52353d2caf524e3d49ee102fd088d0f8ab35187be0f3",
-    "autopilot": "c0b6c7f842ef44daf43e22857f17fa712dfc5fcc2839802f74200a45faeedaae",
+    "autopilot": "1a5092736b7a19b7ae2fcba80c139d569bb7001816c112f36785bd2b432ba920",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

@@ -29,6 +29,7 @@ from replay_runs import guidance_gains
 
 from steepland.cosim.closed_loop import fly
 from steepland.design.pipeline import TURBULENCE_MARGIN_KEYS
+from steepland_autopilot.flare_control import GROUND_EFFECT_LAG_KEY, GROUND_EFFECT_LAG_RUNWAY_KEY
 from steepland_autopilot.guidance import VERT_FINAL
 
 
@@ -64,7 +65,8 @@ def landing(row: int, seed: int, gains: dict, ground_effect: float) -> dict:
             "protect": float(ap.flare_ctl.long_protect),
             "x": td["x"], "sink": td["sink_rate"], "sink_handover": float(tr["vz_rwy"][k]),
             "gear_handover": float(tr["height_main_gear"][k]), "final_s": td["time"] - float(t[k]),
-            "decel": float(tr["airspeed_true"][k] - tr["airspeed_true"][j]) / float(t[j] - t[k]),
+            # (handed over on the touchdown's own sample: no segment, no fall)
+            "decel": float(tr["airspeed_true"][k] - tr["airspeed_true"][j]) / (float(t[j] - t[k]) or math.inf),
             "sink_error": float(a["vz_est"][j] - tr["vz_rwy"][j]), "q_deg_s": math.degrees(tr["q_body"][j])}
 
 
@@ -76,7 +78,8 @@ def main(argv=None) -> int:
     ap.add_argument("--no-ground-effect", action="store_true")
     ap.add_argument("--by-row", action="store_true")
     args = ap.parse_args(argv)
-    gains = guidance_gains(args.set, lambda key: key in TURBULENCE_MARGIN_KEYS, refuse_key)
+    gains = guidance_gains(args.set, lambda key: key in (*TURBULENCE_MARGIN_KEYS, GROUND_EFFECT_LAG_KEY,
+                                                         GROUND_EFFECT_LAG_RUNWAY_KEY), refuse_key)
     ge = 1.0
     if args.no_ground_effect:
         gains.pop("ground_effect", None)
