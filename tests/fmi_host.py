@@ -28,6 +28,30 @@ sys.path = [p for p in sys.path if "site-packages" in p or
 """
 
 
+def recording_callbacks(messages: list) -> tuple[fmi2CallbackFunctions, object]:
+    """Callbacks whose logger appends (status, message) to `messages`, and the ctypes
+    closure to keep alive as long as the instance lives.
+
+    Never hand such a logger to fmpy's `fmpy.logging.addLoggerProxy`: its native proxy keeps
+    ONE process-wide target (a static `s_logger`, set by every call), which fmpy's own
+    `defaultCallbacks` also log through. A per-instance closure put there takes over every
+    later default-callback instance's messages, and once it is garbage collected the next
+    message any FMU logs calls freed memory (session 26: test_wind_fmu.py's Instance did
+    this; a warning of the autopilot in test_build.py's side-by-side test then crashed
+    pytest). Without the proxy the message arrives as the printf format the shim made
+    (no arguments, '%' doubled)."""
+
+    def logger(env, instance, status, category, message):
+        messages.append((status, message.decode(errors="replace").replace("%%", "%")))
+
+    closure = fmi2CallbackLoggerTYPE(logger)
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = closure
+    callbacks.allocateMemory = defaultCallbacks.allocateMemory
+    callbacks.freeMemory = defaultCallbacks.freeMemory
+    return callbacks, closure
+
+
 class Host:
     """A bare fmpy host with its own logger that records every message."""
 
@@ -36,16 +60,7 @@ class Host:
         self.md = read_model_description(self.dir)
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.messages: list[tuple[int, str]] = []
-
-        def logger(env, instance, status, category, message):
-            # the message arrives as a printf format without arguments
-            self.messages.append((status, message.decode().replace("%%", "%")))
-
-        self._cb = fmi2CallbackLoggerTYPE(logger)
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = self._cb
-        callbacks.allocateMemory = defaultCallbacks.allocateMemory
-        callbacks.freeMemory = defaultCallbacks.freeMemory
+        callbacks, self._cb = recording_callbacks(self.messages)
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
         self.fmu.instantiate(loggingOn=False, callbacks=callbacks)

@@ -9,15 +9,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fmi_host import recording_callbacks
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (
-    FMU2Slave,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-)
+from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from steepland_mls_sensors.interface import INPUT_NAMES, INPUTS, OUTPUT_NAMES
@@ -55,21 +50,7 @@ class Instance:
     def __init__(self, md, unzipped, name="sensors", params=None):
         self.messages: list[tuple[int, str]] = []
 
-        def logger(env, instance, status, category, message):
-            self.messages.append((status, message.decode("utf-8", "replace")))
-
-        self._cb = fmi2CallbackFunctions()
-        self._cb.logger = fmi2CallbackLoggerTYPE(logger)
-        from fmpy import calloc, free
-        self._cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:
-            from ctypes import byref
-
-            from fmpy.logging import addLoggerProxy
-            addLoggerProxy(byref(self._cb))
-        except Exception:  # pragma: no cover - fmpy without its native logging helper
-            pass
+        self._cb, self._closure = recording_callbacks(self.messages)
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.types = {v.name: v.type for v in md.modelVariables}
         self.s = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,

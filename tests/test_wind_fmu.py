@@ -7,7 +7,6 @@ change) with:  .venv/bin/python tests/test_wind_fmu.py --regenerate
 
 from __future__ import annotations
 
-import ctypes
 import re
 import sys
 import tomllib
@@ -15,15 +14,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import calloc, extract, free, read_model_description, simulate_fmu
+from fmi_host import recording_callbacks
+from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (
-    FMU2Slave,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-)
+from fmpy.fmi2 import FMU2Slave
 from fmpy.util import read_csv, read_ref_opt_file, write_csv
 from fmpy.validation import validate_fmu
 
@@ -62,15 +56,7 @@ class Instance:
         self.types = {v.name: v.type for v in self.md.modelVariables}
         self.messages: list[tuple[int, str]] = []
 
-        def logger(env, instance, status, category, message):
-            self.messages.append((status, message.decode()))
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(logger)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        from fmpy.logging import addLoggerProxy
-        addLoggerProxy(ctypes.byref(cb))
-        self._callbacks = (cb, logger)          # keep alive
+        cb, self._callbacks = recording_callbacks(self.messages)   # keep the closure alive
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=unzipdir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
         self.fmu.instantiate(callbacks=cb)
