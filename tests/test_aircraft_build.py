@@ -105,7 +105,8 @@ def test_the_md11_autopilot_is_designed_by_the_pipeline_and_stable():
                                  "flare_gust_turbulence_factor": 0.5,
                                  "flare_final_steer": 0.0, "flare_final_follow_down": 0.0,
                                  "gs_capture_accel_max_g": 0.1, "engage_offset_tau_s": 2.0,
-                                 "flare_pitch_ceiling_elevator_deg_per_deg": 0.0},
+                                 "flare_pitch_ceiling_elevator_deg_per_deg": 0.0,
+                                 "flare_pitch_rate_air_path": 0.0, "flare_integral_gust_hold": 0.0},
                     "longitudinal": {"filter": {"ground_effect_scale": 1.0}}}
     assert g["ground_effect"]["scale"] == 1.0
     assert g["guidance"]["flare_touchdown_pitch_rise"] == 0.109

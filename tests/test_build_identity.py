@@ -245,6 +245,13 @@ round 2): the optional [guidance] keys flare_ground_effect_lag_gear_height and
 flare_ground_effect_lag_runway_s (absent from the gains file: off); the touchdown unchanged
 (on one machine, main's sources and these gave the same repr of the default landing, the
 committed gains file's build and the freshly designed one's).
+The autopilot digest and the landing re-recorded for the session-26 merge's flare setting (docs/
+autopilot.md sec. 8.20, "On by default"): the air-path pitch rate with the flare integral's gust
+hold above the path, on for the B-737 (the MD-11's design file keeps both off; its default landing
+unchanged to the byte): seed 1 lands 396.74 m past the GPIP instead of 397.62 m, at 0.673 instead
+of 0.675 m/s; the pin before was time 110.35162606496498, x_rwy 397.6187520281159, y_rwy
+0.006294332593104906, sink_rate 0.6748709449448631, theta 0.10521191353707027, phi
+0.03341189734787442, psi 0.007851311152853232, speed 57.59739421584245.
 """
 
 from __future__ import annotations
@@ -262,21 +269,21 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "18179453c8e4215a8bfa52353d2caf524e3d49ee102fd088d0f8ab35187be0f3",
-    "autopilot": "1a5092736b7a19b7ae2fcba80c139d569bb7001816c112f36785bd2b432ba920",
+    "autopilot": "ca81af178bbe1936c6135ccd5988d223a0c2c52727909e42331ee3e4adf6ce77",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
 
 #: touchdown of the default landing, seed 1, 120 s limit
 DEFAULT_TOUCHDOWN = {
-    "time": 110.35162606496498,
-    "x_rwy": 397.6187520281159,
-    "y_rwy": 0.006294332593104906,
-    "sink_rate": 0.6748709449448631,
-    "theta": 0.10521191353707027,
-    "phi": 0.03341189734787442,
-    "psi": 0.007851311152853232,
-    "speed": 57.59739421584245,
+    "time": 110.33558640251391,
+    "x_rwy": 396.7401272761742,
+    "y_rwy": 0.006303647981259173,
+    "sink_rate": 0.6730351607374265,
+    "theta": 0.10515259208122403,
+    "phi": 0.033467899494882825,
+    "psi": 0.007869154988270146,
+    "speed": 57.61617106162694,
     "contact": 1.0,
 }
 

@@ -23,14 +23,19 @@ SINK_MAX = 3.05          # the touchdown box's sink rate
 PITCH_MAX_DEG = 13.4     # the tail-strike attitude (docs/campaigns.md)
 
 
-def _without_glideslope_track(gains: dict) -> dict:
-    """The gains with the glideslope track law (docs/autopilot.md 7.16) taken out: the law
-    these floats were measured on. With it, in process, protection off / on: 1008 481.9 / 472.0 m
-    (9.9 m, against the 10 m below), and the touchdown-point loop off / on: 1231 477.2 / 473.6 m
-    (3.6 m, against 4 m); the track law moves where they float, not the mechanisms tested here."""
+def _law_measured(gains: dict) -> dict:
+    """The gains of the law these floats were measured on: the glideslope track law (docs/
+    autopilot.md 7.16) and the flare's air-path pitch rate with the integral's gust hold
+    (sec. 8.20), both on since session 26, taken out. With the track law, in process, protection
+    off / on: 1008 481.9 / 472.0 m (9.9 m, against the 10 m below), and the touchdown-point loop
+    off / on: 1231 477.2 / 473.6 m (3.6 m, against 4 m); the air-path rate lands 630 9.5 m
+    shorter with the protection (against 10 m) and 1364 at 2 deg inside the limit: both move
+    where these landings float, not the mechanisms tested here."""
     g = copy.deepcopy(gains)
     g["longitudinal"].pop("law_track", None)
     g["guidance"].pop("gs_track_law_time", None)
+    g["guidance"]["flare_pitch_rate_air_path"] = 0.0
+    g["guidance"]["flare_integral_gust_hold"] = 0.0
     return g
 
 
@@ -44,7 +49,7 @@ def _without_glideslope_track(gains: dict) -> dict:
 def test_the_protection_shortens_heavy_head_wind_floats_without_a_hard_touchdown(robustness, run):
     params = robustness.parameters(run)
     assert params["aircraft.mass"] > 47_600.0                           # above the speed cap
-    gains = _without_glideslope_track(load_gains())
+    gains = _law_measured(load_gains())
     off = copy.deepcopy(gains)
     off["guidance"]["flare_long_protect_x"] = 0.0
     td_off = fly(loop_scenario(params), gains=off).touchdown
@@ -67,7 +72,7 @@ def test_the_protection_shortens_heavy_head_wind_floats_without_a_hard_touchdown
 def test_the_final_touchdown_point_loop_shortens_floats(robustness, run):
     params = robustness.parameters(run)
     assert params["wind.turbulence_level"] <= 3
-    gains = _without_glideslope_track(load_gains())
+    gains = _law_measured(load_gains())
     assert gains["guidance"]["flare_final_steer"] and gains["guidance"]["flare_final_follow_down"]
     off = copy.deepcopy(gains)
     off["guidance"]["flare_final_steer"] = 0.0
@@ -92,8 +97,10 @@ def _handover_gear(run) -> float:
 # turbulence; hand-over gear height (the path has 0.63 m) without / with it: calm 0.690 /
 # 0.689 m, 10 m/s head wind 1.637 / 1.230 m, 5 m/s tail wind 0.304 / 0.542 m.
 def test_the_air_path_pitch_rate_takes_the_wind_out_of_the_hand_over_height():
-    off = load_gains()
-    assert not off["guidance"]["flare_pitch_rate_air_path"]     # off by default (Table 2's sd)
+    gains = load_gains()
+    assert gains["guidance"]["flare_pitch_rate_air_path"]       # on since session 26 (sec. 8.20)
+    off = copy.deepcopy(gains)
+    off["guidance"]["flare_pitch_rate_air_path"] = 0.0
     gains = copy.deepcopy(off)
     gains["guidance"]["flare_pitch_rate_air_path"] = 1.0
     calm = Scenario(wind_speed=0.0, turbulence_level=0)
@@ -143,7 +150,7 @@ def test_the_pitch_floor_turns_nose_first_landings_into_main_gear_ones(robustnes
 # long limit; run 1364 (level 3) in process 825.0 m past the threshold with 2 deg, 814.9 m with 0.
 def test_the_pitch_floor_at_level_attitude_keeps_a_near_limit_landing_inside(robustness):
     params = robustness.parameters(1364)
-    gains = load_gains()
+    gains = _law_measured(load_gains())
     assert gains["guidance"]["flare_pitch_floor_deg"] == 0.0
     at_2 = copy.deepcopy(gains)
     at_2["guidance"]["flare_pitch_floor_deg"] = 2.0
