@@ -71,7 +71,10 @@ AIR_PATH = {
     "flare_pitch_rate_steady_wind": 1.0,
     "flare_pitch_rate_wind_time_constant_s": 2.0,
 }
-HOLD = {"flare_integral_gust_hold": 1.0, "flare_head_wind_time_constant_s": 5.0}
+#: the hold in both directions, as measured here (the design file holds above the path only, sec. 8.20)
+HOLD = {"flare_integral_gust_hold": 1.0, "flare_head_wind_time_constant_s": 5.0,
+        "flare_integral_gust_hold_above_only": 0.0}
+NO_HOLD = {"flare_integral_gust_hold": 0.0}
 
 
 def _row(row: int, seed: int, guidance: dict):
@@ -94,12 +97,12 @@ def _row(row: int, seed: int, guidance: dict):
 
 def test_row_15_seed_5_stays_off_the_runway_with_the_hold_and_a_calm_shear_row_is_untouched():
     # measured in process: 296.5 m with the air-path rate alone, 374.0 m with the hold
-    without = _row(15, 5, AIR_PATH)
+    without = _row(15, 5, dict(AIR_PATH, **NO_HOLD))
     with_ = _row(15, 5, dict(AIR_PATH, **HOLD))
     assert without.touchdown["x"] < 320.0
     assert 350.0 < with_.touchdown["x"] < 420.0 and with_.touchdown["sink_rate"] < 0.6
     assert with_.autopilot.flare_ctl.gust_hold_on
     # the tail wind with shear and no turbulence: below the band, no hold, the same landing
-    calm = (_row(20, 1, AIR_PATH), _row(20, 1, dict(AIR_PATH, **HOLD)))
+    calm = (_row(20, 1, dict(AIR_PATH, **NO_HOLD)), _row(20, 1, dict(AIR_PATH, **HOLD)))
     assert not calm[1].autopilot.flare_ctl.gust_hold_on
     assert calm[0].touchdown["x"] == calm[1].touchdown["x"]

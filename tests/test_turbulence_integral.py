@@ -23,6 +23,8 @@ AIR_PATH = {"flare_pitch_rate_air_path": 1.0, "flare_pitch_rate_steady_wind": 1.
             "flare_pitch_rate_wind_time_constant_s": 2.0}
 #: the factor measured in sec. 8.17 (committed at 1, off: the campaign's lift-bias landings)
 FACTOR = {"flare_turbulence_integral_factor": 0.5}
+#: the flare integral's gust hold (on since session 26, sec. 8.20) off: the law sec. 8.17 measured on
+NO_HOLD = {"flare_integral_gust_hold": 0.0}
 
 
 def test_the_factor_is_mapped_with_the_level_and_the_rate_restored_at_reset():
@@ -50,8 +52,8 @@ def _row(row: int, seed: int, guidance: dict):
 
 def test_row_15_seed_5_keeps_its_touchdown_near_the_aim_point_when_perturbed():
     k = load_gains()["guidance"]["flare_integral_rate"]
-    without = _row(15, 5, dict(AIR_PATH, flare_turbulence_integral_factor=1.0))
-    with_ = _row(15, 5, dict(AIR_PATH, **FACTOR))
+    without = _row(15, 5, dict(AIR_PATH, **NO_HOLD, flare_turbulence_integral_factor=1.0))
+    with_ = _row(15, 5, dict(AIR_PATH, **NO_HOLD, **FACTOR))
     # measured: 298.9 m without the factor (main 357.5 m through FMI), 375.6 m with it
     assert without.touchdown["x"] < 320.0
     assert 350.0 < with_.touchdown["x"] < 420.0
@@ -77,7 +79,8 @@ def test_the_integrators_input_is_clipped_and_a_small_error_integrates_at_full_r
 
 def test_row_15_seed_5_lands_near_the_aim_point_with_the_clipped_input():
     # measured in process: 319.1 m unclipped (FMI 319 m), 406.6 m at 0.25 m (sec. 8.17)
-    without = _row(15, 5, {"flare_integral_error_limit": 0.0})
-    with_ = _row(15, 5, {"flare_integral_error_limit": 0.25})
+    law = dict(NO_HOLD, flare_pitch_rate_air_path=0.0)      # sec. 8.17's law: inertial rate, no hold
+    without = _row(15, 5, dict(law, flare_integral_error_limit=0.0))
+    with_ = _row(15, 5, dict(law, flare_integral_error_limit=0.25))
     assert without.touchdown["x"] < 330.0
     assert 360.0 < with_.touchdown["x"] < 440.0

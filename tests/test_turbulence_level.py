@@ -30,13 +30,14 @@ def test_off_unless_the_design_file_sets_it():
     assert not any(k in g for k in path_margins)
     assert {k for k in TURBULENCE_MARGIN_KEYS if k in g} == {
         "flare_turbulence_rms_low", "flare_turbulence_rms_high", "flare_turbulence_integral_factor"}
-    off = {k: v for k, v in g.items() if k != "flare_turbulence_integral_factor"}
+    off = {k: v for k, v in g.items() if k not in ("flare_turbulence_integral_factor", "flare_integral_gust_hold")}
     t = TurbulenceLevel(off)
     for _ in range(10):
         t.update(1.0)
     assert not t.active and t.level == 0.0
     assert t.flare_height(45.0) == 45.0 and t.integral_scale() == 1.0
-    assert not TurbulenceLevel(g).active     # (committed at factor 1, sec. 8.17)
+    assert TurbulenceLevel(g).active         # the gust hold, on since session 26 (sec. 8.20)
+    assert not TurbulenceLevel(dict(g, flare_integral_gust_hold=0.0)).active   # factor 1, sec. 8.17
     on = TurbulenceLevel(dict(g, flare_turbulence_integral_factor=0.5))
     on.update(1.0)
     assert on.active and on.level == 1.0 and on.flare_height(45.0) == 45.0
