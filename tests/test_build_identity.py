@@ -245,6 +245,10 @@ round 2): the optional [guidance] keys flare_ground_effect_lag_gear_height and
 flare_ground_effect_lag_runway_s (absent from the gains file: off); the touchdown unchanged
 (on one machine, main's sources and these gave the same repr of the default landing, the
 committed gains file's build and the freshly designed one's).
+The autopilot's for issue 12 item 2 (session 26, branch `s26-md11pc`, docs/md11-data.md
+"Session 26 ... md11pc"): the optional [guidance] key flare_turbulence_gust_share
+(turbulence_level.py; absent from the B-737's gains file: off, and the turbulence level is
+0 there, so the default landing is unchanged); the touchdown pin not re-recorded.
 """
 
 from __future__ import annotations
@@ -262,7 +266,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "18179453c8e4215a8bfa52353d2caf524e3d49ee102fd088d0f8ab35187be0f3",
-    "autopilot": "1a5092736b7a19b7ae2fcba80c139d569bb7001816c112f36785bd2b432ba920",
+    "autopilot": "8000e0e465eac24249370e3848062e20ffeb48d2f761fc802dec52736fcf7571",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }

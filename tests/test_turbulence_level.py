@@ -108,3 +108,32 @@ def test_a_margin_with_no_flare_path_is_refused_when_the_autopilot_is_made():
         Autopilot(g)
     g["guidance"]["flare_turbulence_height_rise"] = 0.0
     assert Autopilot(g).turb.active
+
+
+def test_gust_share_scales_only_the_turbulence_part_of_the_flare_feed_forward():
+    """flare_turbulence_gust_share (docs/md11-data.md, session 26, md11pc): absent (1), the
+    feed-forward's turbulence share is flare_gust_turbulence_factor in every landing; set, it
+    goes linearly with the measured level to that factor times the share, for one landing
+    (FlareControl.reset puts it back); the model-lift part is not touched."""
+    import numpy as np
+
+    from steepland_autopilot.flare_control import FlareControl
+
+    g = dict(load_gains()["guidance"], flare_gust_turbulence_factor=0.5)
+    assert TurbulenceLevel(g).gust_share_scale() == 1.0
+    t = TurbulenceLevel(dict(ON, flare_turbulence_sink_cut=0.0, flare_turbulence_gust_share=0.0))
+    assert t.active and t.gust_share_scale() == 1.0
+    for w in (0.3, -0.3):
+        t.update(w)
+    assert t.level == pytest.approx(0.5) and t.gust_share_scale() == pytest.approx(0.5)
+    dHw = np.array([[0.0, 0.5], [0.0, 0.0], [0.0, 0.0]])
+    est, lift = np.array([0.0, 1.0]), np.array([0.0, 0.3])
+    plain, scaled = FlareControl(g, 0.1), FlareControl(g, 0.1)
+    scaled.scale_turbulence_share(0.0)
+    assert scaled.turb_factor == 0.0 and plain.turb_factor == 0.5
+    u_plain, u_scaled = plain.gust_command(dHw, est, lift)[0], scaled.gust_command(dHw, est, lift)[0]
+    assert u_scaled == FlareControl(g, 0.1).gust_command(dHw, np.zeros(2), lift)[0] != u_plain
+    scaled.reset()
+    assert scaled.turb_factor == 0.5
+    with pytest.raises(ValueError, match="flare_turbulence_gust_share"):
+        TurbulenceLevel(dict(ON, flare_turbulence_gust_share=-1.0))

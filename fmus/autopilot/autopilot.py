@@ -1080,6 +1080,7 @@ class Autopilot:
         h_f, self.v_td, aim = self.turb.landing(nominal.h_f, float(self.params["touchdown_sink_rate"]), nominal.aim_x)
         self.flare = gd.FlarePath(h_f, self.gs, self.v_td, aim, nominal.gear_offset, self.v_app)
         self.flare_ctl.scale_integral(self.turb.integral_scale(), self.turb.level)
+        self.flare_ctl.scale_turbulence_share(self.turb.gust_share_scale())
         self.notes.append(f"t = {self.t:.2f} s: turbulence measured {self.turb.rms:.3f} m/s rms (level "
                           f"{self.turb.level:.2f}): flare from {h_f:.1f} m, sink {self.v_td:.2f} m/s, aim {aim:.0f} m")
 

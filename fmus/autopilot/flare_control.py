@@ -130,7 +130,8 @@ class FlareControl:
         # the filter's own wind estimate's share of the feed-forward and its low-pass, once the
         # ground-effect lift comes from the model (gust_command's W_ge): what is left in the
         # estimate is the model's error (a ground effect off the nominal) and the turbulence
-        self.turb_factor = float(guidance.get("flare_gust_turbulence_factor", 1.0))
+        self.turb_factor_nominal = float(guidance.get("flare_gust_turbulence_factor", 1.0))
+        self.turb_factor = self.turb_factor_nominal   # this landing's (scale_turbulence_share)
         self.turb_tau = float(guidance.get("flare_gust_turbulence_time_constant_s", self.gust_tau))
         # the model's lift part's own low-pass (gust_command's W_ge), by default the gust_tau
         # of the filter's estimate it replaced (docs/autopilot.md sec. 8.11)
@@ -219,6 +220,7 @@ class FlareControl:
     def reset(self) -> None:
         self.k_int = self.k_int_nominal   # 1/s: the integral's rate (scale_integral's at the flare)
         self.gust_hold_on = False  # the gust hold acts in this landing (scale_integral's level > 0)
+        self.turb_factor = self.turb_factor_nominal
         self.integral = 0.0        # m s: integrated height error over the flare path
         self.retard = False        # latched once the gear is below the retard height
         self.gust_lp = 0.0         # low-passed gust feed-forward command (rad, etc.)
@@ -245,6 +247,11 @@ class FlareControl:
         floated 8-11 m further (sec. 8.20)."""
         self.k_int = self.k_int_nominal * factor
         self.gust_hold_on = level > 0.0
+
+    def scale_turbulence_share(self, factor: float) -> None:
+        """The gust feed-forward's turbulence share for this landing: flare_gust_turbulence_factor
+        times factor (turbulence_level.py gust_share_scale, at the flare's engagement)."""
+        self.turb_factor = self.turb_factor_nominal * factor
 
     def start_final(self, t: float, h: float, v_final: float) -> None:
         """The final segment's ramp starts at the estimated height h and descends at the

@@ -20,11 +20,17 @@ full level:
   the aircraft 0.8 m above the path for 3 s left the command 0.45 m below the path when the
   next gust's airspeed loss dropped the aircraft onto it, and the law levelled it off on the
   runway 60-80 m short of the aim point (Table 2 row 15, docs/autopilot.md sec. 8.17).
+* `flare_turbulence_gust_share`: the flare gust feed-forward's turbulence share
+  (`flare_gust_turbulence_factor`, the filter's own wind estimate's part) is multiplied by
+  this factor (1: unchanged). That share is there for the lift the ground-effect model
+  misses, which builds up over seconds; in turbulence the estimate is mostly gust, and on an
+  airframe whose path answers the elevator about a second later (the MD-11) the gust's
+  feed-forward arrives after the gust (docs/md11-data.md, session 26, md11pc).
 
 Airline practice adds to the approach speed half the steady head wind and the gust
 increment for the same reason: a margin against a gust the aircraft meets in the last
-seconds, where the flight path follows the elevator over 1-2 s (sec. 8.11). All four are
-off (0, the factor 1) unless the design file sets them, and the level is 0 unless rms_high > rms_low.
+seconds, where the flight path follows the elevator over 1-2 s (sec. 8.11). All five are
+off (0, the factors 1) unless the design file sets them, and the level is 0 unless rms_high > rms_low.
 """
 
 from __future__ import annotations
@@ -40,12 +46,14 @@ class TurbulenceLevel:
         self.height_rise = float(guidance.get("flare_turbulence_height_rise", 0.0))
         self.aim_shift = float(guidance.get("flare_turbulence_aim_shift", 0.0))
         self.integral_factor = float(guidance.get("flare_turbulence_integral_factor", 1.0))
+        self.gust_share = float(guidance.get("flare_turbulence_gust_share", 1.0))
         # the flare integral's gust hold acts at a level above 0 (FlareControl.scale_integral)
         self.gust_hold = float(guidance.get("flare_integral_gust_hold", 0.0)) > 0.0
         for key, value in (("flare_turbulence_rms_low", self.rms_low), ("flare_turbulence_rms_high", self.rms_high),
                            ("flare_turbulence_sink_cut", self.sink_cut),
                            ("flare_turbulence_height_rise", self.height_rise),
-                           ("flare_turbulence_integral_factor", self.integral_factor)):
+                           ("flare_turbulence_integral_factor", self.integral_factor),
+                           ("flare_turbulence_gust_share", self.gust_share)):
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"gains file [guidance] {key} = {value!r}: must be finite and >= 0")
         if not math.isfinite(self.aim_shift):
@@ -57,7 +65,7 @@ class TurbulenceLevel:
         """Whether any margin can be non-zero (the law is the plain one otherwise)."""
         return self.rms_high > self.rms_low and (self.sink_cut > 0.0 or self.height_rise > 0.0
                                                  or self.aim_shift != 0.0 or self.integral_factor != 1.0
-                                                 or self.gust_hold)
+                                                 or self.gust_share != 1.0 or self.gust_hold)
 
     def reset(self) -> None:
         self.sum_sq = 0.0   # (m/s)^2: the vertical gust estimate squared, summed over the samples
@@ -84,6 +92,11 @@ class TurbulenceLevel:
         """The factor on the flare integral's rate at the present level: 1 at level 0,
         flare_turbulence_integral_factor at level 1, linear between."""
         return 1.0 + (self.integral_factor - 1.0) * self.level
+
+    def gust_share_scale(self) -> float:
+        """The factor on the flare gust feed-forward's turbulence share at the present level:
+        1 at level 0, flare_turbulence_gust_share at level 1, linear between."""
+        return 1.0 + (self.gust_share - 1.0) * self.level
 
     def flare_height(self, nominal: float) -> float:
         """m: the height at which the flare engages at the present level."""

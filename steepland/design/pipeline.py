@@ -94,7 +94,7 @@ GS_TRACK_LAW_KEYS = ("gs_track_law_time",)
 #: (fmus/autopilot/turbulence_level.py)
 TURBULENCE_MARGIN_KEYS = ("flare_turbulence_rms_low", "flare_turbulence_rms_high", "flare_turbulence_sink_cut",
                           "flare_turbulence_height_rise", "flare_turbulence_aim_shift",
-                          "flare_turbulence_integral_factor")
+                          "flare_turbulence_integral_factor", "flare_turbulence_gust_share")
 
 
 @dataclass
