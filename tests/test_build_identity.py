@@ -252,6 +252,10 @@ unchanged to the byte): seed 1 lands 396.74 m past the GPIP instead of 397.62 m,
 of 0.675 m/s; the pin before was time 110.35162606496498, x_rwy 397.6187520281159, y_rwy
 0.006294332593104906, sink_rate 0.6748709449448631, theta 0.10521191353707027, phi
 0.03341189734787442, psi 0.007851311152853232, speed 57.59739421584245.
+The autopilot's for issue 12 item 2 (session 26, branch `s26-md11pc`, docs/md11-data.md
+"Session 26 ... md11pc"): the optional [guidance] key flare_turbulence_gust_share
+(turbulence_level.py; absent from the B-737's gains file: off, so the default landing is
+unchanged); the touchdown pin not re-recorded.
 """
 
 from __future__ import annotations
@@ -269,7 +273,7 @@ from steepland.runtime.slave import LAYER_FILE
 
 SOURCE_DIGESTS = {
     "aircraft": "18179453c8e4215a8bfa52353d2caf524e3d49ee102fd088d0f8ab35187be0f3",
-    "autopilot": "ca81af178bbe1936c6135ccd5988d223a0c2c52727909e42331ee3e4adf6ce77",
+    "autopilot": "4f9489ff0f35c76cd5e1e944bd85cf316e7637b7e17bca5680b8028d989dde2d",
     "mls_sensors": "d0766897466f3e5cf7be16761906365563f264e125eec58aedf7588f9bc30e0d",
     "wind": "edcfbb8c85ca192c2a5e9f7965ea55927f6bf552b32733317db35212cc2058c3",
 }
