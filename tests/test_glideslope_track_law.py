@@ -11,13 +11,11 @@ import numpy as np
 import pytest
 
 from steepland.analysis.metrics import landing_metrics
-from steepland.campaign.replay import loop_scenario
+from steepland.campaign.replay import table2_scenario
 from steepland.cosim.closed_loop import Scenario, fly
-from steepland.cosim.flight import SEEDED
 from steepland.design import gains_dict, load_config, run_design
 from steepland.design.pipeline import aircraft_config
 from steepland.design.report import loop_margins
-from steepland.ssp.scenarios import TABLE2
 
 H_TRACK = 0.75  # m: the track law's glideslope-error weight chosen in 7.16
 START = 3.0  # capture time constants after the glideslope capture
@@ -101,9 +99,7 @@ def test_track_law_flies_from_its_start_to_the_flare(designs):
 
 
 def _settling(row: int, seed: int, gains: dict) -> float:
-    p = TABLE2[row - 1].parameters()
-    p.update({f"{c}.seed": seed + SEEDED[c] for c in ("wind", "sensors")})
-    return landing_metrics(fly(loop_scenario(p), gains=gains).flight)["glideslope_settling"]
+    return landing_metrics(fly(table2_scenario(row, seed), gains=gains).flight)["glideslope_settling"]
 
 
 @pytest.mark.parametrize("row, seed, without", [(14, 5, 58.3), (13, 5, 20.45)])

@@ -81,18 +81,13 @@ def _row(row: int, seed: int, guidance: dict):
     """A Table 2 row flown in process with the seeds steepland.fly derives from `seed`."""
     import copy
 
-    from steepland.campaign.replay import loop_scenario
+    from steepland.campaign.replay import table2_scenario
     from steepland.cosim.closed_loop import fly
-    from steepland.cosim.flight import SEEDED
-    from steepland.ssp.scenarios import TABLE2
     from steepland_autopilot.autopilot import load_gains
 
-    p = dict(TABLE2[row - 1].parameters())
-    p["wind.seed"] = seed + SEEDED["wind"]
-    p["sensors.seed"] = seed + SEEDED["sensors"]
     g = copy.deepcopy(load_gains())
     g["guidance"].update(guidance)
-    return fly(loop_scenario(p), gains=g)
+    return fly(table2_scenario(row, seed), gains=g)
 
 
 def test_row_15_seed_5_stays_off_the_runway_with_the_hold_and_a_calm_shear_row_is_untouched():

@@ -9,10 +9,8 @@ import copy
 
 import pytest
 
-from steepland.campaign.replay import loop_scenario
+from steepland.campaign.replay import table2_scenario
 from steepland.cosim.closed_loop import fly
-from steepland.cosim.flight import SEEDED
-from steepland.ssp.scenarios import TABLE2
 from steepland_autopilot.autopilot import load_gains
 from steepland_autopilot.flare_control import FlareControl
 from steepland_autopilot.turbulence_level import TurbulenceLevel
@@ -42,12 +40,9 @@ def test_the_factor_is_mapped_with_the_level_and_the_rate_restored_at_reset():
 
 def _row(row: int, seed: int, guidance: dict):
     """A Table 2 row flown in process with the seeds steepland.fly derives from `seed`."""
-    p = dict(TABLE2[row - 1].parameters())
-    p["wind.seed"] = seed + SEEDED["wind"]
-    p["sensors.seed"] = seed + SEEDED["sensors"]
     g = copy.deepcopy(load_gains())
     g["guidance"].update(guidance)
-    return fly(loop_scenario(p), gains=g)
+    return fly(table2_scenario(row, seed), gains=g)
 
 
 def test_row_15_seed_5_keeps_its_touchdown_near_the_aim_point_when_perturbed():

@@ -25,9 +25,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from steepland.analysis.metrics import GLIDESLOPE_BAND, landing_metrics  # noqa: E402
-from steepland.campaign.replay import loop_scenario  # noqa: E402
+from steepland.campaign.replay import table2_scenario  # noqa: E402
 from steepland.cosim.closed_loop import fly  # noqa: E402
-from steepland.cosim.flight import SEEDED  # noqa: E402
 from steepland.design import gains_dict, load_config, run_design  # noqa: E402
 from steepland.ssp.scenarios import TABLE2  # noqa: E402
 
@@ -48,9 +47,7 @@ def gains(track_h: float | None, start: float | None, no_track: bool) -> dict:
 
 
 def fly_one(row: int, seed: int, g: dict) -> dict:
-    p = TABLE2[row - 1].parameters()
-    p.update({f"{c}.seed": seed + SEEDED[c] for c in ("wind", "sensors")})
-    r = fly(loop_scenario(p), gains=copy.deepcopy(g))
+    r = fly(table2_scenario(row, seed), gains=copy.deepcopy(g))
     td = r.touchdown
     return {
         "row": row,

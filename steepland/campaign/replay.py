@@ -55,3 +55,15 @@ def loop_scenario(params: dict, t_max: float = 400.0) -> Scenario:
         raise ValueError(f"campaign parameters: no {', '.join(missing)} (aircraft.x0_rwy, y0_rwy, height0, psi0)")
     return Scenario(start=start, aircraft_params=aircraft, sensor_params=sensors, autopilot_params=autopilot,
                     t_max=t_max, **fields)
+
+
+def table2_scenario(row: int, seed: int, t_max: float = 400.0) -> Scenario:
+    """Table 2 row `row` (1-20) as a closed-loop scenario with the wind's and the sensors'
+    seeds that `steepland.fly(..., seed=seed)` gives them (cosim.flight.SEEDED): the same
+    draws as `steepland table2`'s landing of that row and seed."""
+    from ..cosim.flight import SEEDED
+    from ..ssp.scenarios import TABLE2
+
+    p = dict(TABLE2[row - 1].parameters())
+    p.update({f"{c}.seed": seed + SEEDED[c] for c in ("wind", "sensors")})
+    return loop_scenario(p, t_max)
