@@ -33,7 +33,6 @@ from replay_runs import (
 )
 
 from steepland.campaign.spec import ResolvedCampaign, load
-from steepland.cosim import closed_loop
 from steepland.runtime import aircraft_data
 from steepland_autopilot.autopilot import load_gains
 
@@ -65,8 +64,8 @@ def campaign_draw(camp: ResolvedCampaign, n: int, levels: set[int], seed: int) -
     return draw(pool, n, seed)
 
 
-def replay(camp: ResolvedCampaign, run: int, gains: dict) -> dict:
-    params, r = fly_campaign_run(camp, run, gains)
+def replay(camp: ResolvedCampaign, run: int, gains: dict, aircraft_file: str | None = None) -> dict:
+    params, r = fly_campaign_run(camp, run, gains, aircraft_file=aircraft_file)
     td = r.touchdown
     row = {"run": run, "level": int(float(params["wind.turbulence_level"])), "landed": bool(td["happened"])}
     if td["happened"]:
@@ -99,12 +98,9 @@ def main() -> None:
     p.add_argument("--aircraft", help="a data set's name (md11) or file: the plant, and the gains of --ssp's build")
     a = p.parse_args()
     runs = list(a.runs) + (pick(a.report, a.nose_first, a.random, set(a.levels), a.seed, a.long) if a.report else [])
-    base = None
+    base = data = None
     if a.aircraft:
-        data = aircraft_data.resolve(a.aircraft)
-        # closed_loop.fly's plant is the default data set: the campaign's aircraft FMU flies this one
-        closed_loop.load_aircraft_data = lambda: aircraft_data.load(data)
-        closed_loop.load_aircraft_tables = lambda: aircraft_data.load_tables(data)
+        data = str(aircraft_data.resolve(a.aircraft))   # the plant the campaign's aircraft FMU flies
         base = load_gains(str(Path(a.ssp).parent / "autopilot_gains.json"))
     gains = guidance_gains(a.set, lambda key: key.startswith(("flare_pitch_floor_", "flare_pitch_ceiling_")), _refuse,
                            base)
@@ -113,7 +109,7 @@ def main() -> None:
         runs += [k for k in campaign_draw(camp, a.draw, set(a.levels), a.seed) if k not in runs]
     rows = []
     for run in runs:
-        row = replay(camp, run, gains)
+        row = replay(camp, run, gains, data)
         rows.append(row)
         print(row, flush=True)
     if a.csv:

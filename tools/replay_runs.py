@@ -90,11 +90,12 @@ def add_campaign_args(ap: argparse.ArgumentParser) -> None:
 
 
 def fly_campaign_run(camp: ResolvedCampaign, run: int, gains: dict | None = None,
-                     t_max: float = 400.0) -> tuple[dict, Run]:
+                     t_max: float = 400.0, aircraft_file: str | None = None) -> tuple[dict, Run]:
     """Campaign run `run` flown again in process with its own draws: its full parameter set
-    (component.variable) and the flight (closed_loop.fly with these gains; None: the design's)."""
+    (component.variable) and the flight (closed_loop.fly with these gains, None: the design's;
+    on the plant of this aircraft data file, None: the default data set)."""
     params = camp.parameters(run)
-    return params, fly(loop_scenario(params, t_max), gains=gains)
+    return params, fly(replace(loop_scenario(params, t_max), aircraft_file=aircraft_file), gains=gains)
 
 
 def guidance_gains(overrides: Iterable[tuple[str, float]], new_key: Callable[[str], bool],

@@ -91,6 +91,9 @@ class Scenario:
     # (t + 0.1 s: libcosim's fixed-step algorithm and steepland's master), or (False) at the
     # next 0.05 s point; the autopilot's parameter outputs_at_step_end follows it
     hold_autopilot_outputs: bool = True
+    # the plant's aircraft data file (steepland.runtime.aircraft_data.resolve's; None: the
+    # default data set, the aircraft FMU's own)
+    aircraft_file: str | None = None
 
 
 @dataclass
@@ -175,9 +178,10 @@ def initial_state(scn: Scenario, gains: dict | None = None) -> dict:
     return out
 
 
-def aircraft_data(params: dict) -> tuple[dict[str, float], float]:
-    """The data set and ground-effect scale for the aircraft FMU's parameters `params`
-    (ground_effect and the dispersion parameters; the others take the FMU's defaults)."""
+def aircraft_data(params: dict, path=None) -> tuple[dict[str, float], float]:
+    """The data set (the file `path`; None: the default one) and ground-effect scale for the
+    aircraft FMU's parameters `params` (ground_effect and the dispersion parameters; the others
+    take the FMU's defaults)."""
     params = dict(params)
     ground_effect = params.pop("ground_effect", NOMINAL_SCALE)
     known = {name for name, *_ in dispersion.PARAMETERS}
@@ -185,7 +189,7 @@ def aircraft_data(params: dict) -> tuple[dict[str, float], float]:
     if unknown:
         raise ValueError(f"aircraft_params: {', '.join(unknown)}: not a parameter of the aircraft "
                          f"(ground_effect, {', '.join(sorted(known))})")
-    return dispersion.apply(load_aircraft_data(), params), ground_effect
+    return dispersion.apply(load_aircraft_data(path), params), ground_effect
 
 
 def fly(scn: Scenario | None = None, gains: dict | None = None, stop_at_touchdown: bool = True) -> Run:
@@ -193,7 +197,8 @@ def fly(scn: Scenario | None = None, gains: dict | None = None, stop_at_touchdow
     g = gains or load_gains()
     init = initial_state(scn, g)
     # aircraft_params is the FMU's parameter set: a ground_effect there wins over the field
-    data, ground_effect = aircraft_data({"ground_effect": scn.ground_effect, **scn.aircraft_params})
+    data, ground_effect = aircraft_data({"ground_effect": scn.ground_effect, **scn.aircraft_params},
+                                        scn.aircraft_file)
     wind = SteadyWind(scn.wind_speed, scn.wind_from, scn.shear_profile)
     turb = DrydenTurbulence(DT, scn.turbulence_level, data["b"], scn.seed)
     h0 = init["height0"]
@@ -201,7 +206,7 @@ def fly(scn: Scenario | None = None, gains: dict | None = None, stop_at_touchdow
     wx, wy, wz, _, _, _ = wind.runway(h0)
     air = Air(wx, wy, wz, turb.u, turb.v, turb.w, turb.p, turb.q, turb.r)
     veh = Vehicle.trimmed(data, scn.airspeed, 0.0, init["psi0"], (init["x0"], init["y0"], -h0), air,
-                          SUBSTEPS, 1.225, load_aircraft_tables(), ground_effect)
+                          SUBSTEPS, 1.225, load_aircraft_tables(scn.aircraft_file), ground_effect)
     out = veh.outputs(air, Commands())
     sp = dict(scn.sensor_params)
     sp.setdefault("seed", scn.sensor_seed)
