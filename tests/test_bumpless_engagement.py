@@ -79,20 +79,21 @@ def test_the_bounded_path_starts_at_the_state_and_stays_within_the_bound(e0, e0d
     assert abs(e[-1]) < 0.5 and abs(r[-1]) < 0.1
 
 
-def test_md11_run_122_engages_without_a_step_in_the_elevator(monkeypatch):
+def test_md11_run_122_engages_without_a_step_in_the_elevator():
     """The MD-11 run that was lost (both captures in one step far below the path, the elevator
     commanded to 5.6 times its stop, docs/md11-data.md session 24): the law's first elevator
     command continues the one before, the capture path keeps the pitch within +-12 deg, and
     the aircraft is back on the glideslope."""
+    from dataclasses import replace
+
     import steepland.cosim.closed_loop as cl
     from steepland.campaign.replay import loop_scenario
     from steepland.design.pipeline import gains_dict, run_design
     from steepland.runtime import aircraft_data
 
-    md11 = aircraft_data.resolve("md11")
-    monkeypatch.setattr(cl, "load_aircraft_data", lambda: aircraft_data.load(md11))
+    md11 = str(aircraft_data.resolve("md11"))
     gains = gains_dict(run_design(aircraft="md11"))
-    r = cl.fly(loop_scenario(RUN_122, t_max=60.0), gains=gains)
+    r = cl.fly(replace(loop_scenario(RUN_122, t_max=60.0), aircraft_file=md11), gains=gains)
     vm, ele = r.ap["vertical_mode"], np.degrees(r.ap["elevator_cmd"])
     k = int(np.argmax(vm >= gd.VERT_GS_CAPTURE))
     assert vm[k - 1] == gd.VERT_ARMED and 17.0 < r.t[k] < 20.0        # (engaged from armed)
